@@ -1,0 +1,110 @@
+"""Index bookkeeping of one refinement step: which outputs exist, which inputs they read.
+
+A step maps old points ``P_0..P_{n-1}`` to new points ``Q_i = sum_j a_{i-2j} P_j``.
+Output ``i`` reads ``P_j`` for ``(i - end)/2 <= j <= (i - start)/2`` and sits
+at old parameter ``t = (i - centre)/2`` with ``centre = (start + end)/2``.
+This module only does integer arithmetic; it is shared by the reference and
+the fast kernels, and by :func:`subdiv.engine.output_count`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from ..mask import Mask
+
+BOUNDARIES = ("reflect", "trim")
+"""Open-curve boundary modes.
+
+``"reflect"`` (default): ghost points by point reflection through each end
+vertex (``P_{-k} = 2 P_0 - P_k``); the refined curve starts and ends exactly at
+the first and last control points and straight data stays straight.
+``"trim"``: no invented data; only outputs whose whole stencil lies inside the
+polygon are kept, so the curve shrinks at the ends by the stencil's reach.
+"""
+
+
+@dataclass(frozen=True)
+class Step:
+    """Float rules of one mask plus the integer geometry of its outputs."""
+
+    even: np.ndarray
+    even_offset: int
+    odd: np.ndarray
+    odd_offset: int
+    centre2: int  # 2 * centre = start + end (an integer)
+
+    @classmethod
+    def of(cls, mask: Mask) -> "Step":
+        e, o = mask.even_rule, mask.odd_rule
+        fe = np.array([float(c) for c in e.coeffs]) if len(e) else np.zeros(0)
+        fo = np.array([float(c) for c in o.coeffs]) if len(o) else np.zeros(0)
+        return cls(fe, e.offset, fo, o.offset, mask.start + mask.end)
+
+    @property
+    def dual(self) -> bool:
+        return self.centre2 % 2 != 0
+
+    def reach(self) -> int:
+        """Ghost points needed on each side so that every output over [0, n-1] is complete."""
+        lo = min(self.even_offset, self.odd_offset)
+        hi = max(self.even_offset + len(self.even), self.odd_offset + len(self.odd)) - 1
+        return max(-lo, hi, 0) + 1
+
+    def trim_range(self, n: int) -> tuple:
+        """Contiguous output range ``[lo, hi]`` whose stencils lie inside ``0..n-1``."""
+        bounds = []
+        for parity, rule, off in ((0, self.even, self.even_offset), (1, self.odd, self.odd_offset)):
+            if len(rule) == 0:  # this parity is identically zero: always "complete"
+                bounds.append((-math.inf, math.inf))
+                continue
+            q_lo, q_hi = -off, n - len(rule) - off
+            bounds.append((2 * q_lo + parity, 2 * q_hi + parity))
+        (e1, e2), (o1, o2) = bounds
+        lo = max(e1, o1) - 1 if e1 != o1 else e1
+        hi = min(e2, o2) + 1 if e2 != o2 else e2
+        return int(lo), int(hi)
+
+    def trim_count(self, n: int) -> int:
+        lo, hi = self.trim_range(n)
+        return max(hi - lo + 1, 0)
+
+
+@dataclass(frozen=True)
+class ReflectLevel:
+    """Index plan of one step of the ``"reflect"`` boundary mode (see reference.refine_reflect)."""
+
+    lo: int            # first output kept (index in the old polygon's numbering)
+    hi: int            # last output kept
+    left_on: bool      # old grid has a point at parameter 0
+    right_on: bool     # old grid has a point at parameter n-1
+    pin_left: bool     # new grid has a point at parameter 0 (set it to P_0 exactly)
+    pin_right: bool
+
+
+def reflect_schedule(n: int, steps) -> tuple:
+    """Plans of every step for an ``n``-point open polygon, and the final point count.
+
+    Output ``i`` of a step sits at parameter ``t0 + h (i - c)/2`` where ``t0``
+    is the parameter of the old first point, ``h`` the old spacing and ``c``
+    the mask centre; outputs with parameter in ``[0, n-1]`` are kept.  The
+    final count includes the end vertices appended where the grid lacks them.
+    """
+    T = Fraction(n - 1)
+    t0, h, count = Fraction(0), Fraction(1), n
+    plans = []
+    for st in steps:
+        c = Fraction(st.centre2, 2)
+        left_on, right_on = t0 == 0, t0 + (count - 1) * h == T
+        lo = math.ceil(c - 2 * t0 / h)
+        hi = math.floor(c + 2 * (T - t0) / h)
+        t0, h, count = t0 + h * (lo - c) / 2, h / 2, hi - lo + 1
+        pin_left, pin_right = t0 == 0, t0 + (count - 1) * h == T
+        plans.append(ReflectLevel(lo, hi, left_on, right_on, pin_left, pin_right))
+    if plans:
+        count += (not plans[-1].pin_left) + (not plans[-1].pin_right)
+    return plans, count

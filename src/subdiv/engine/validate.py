@@ -1,0 +1,64 @@
+"""Input checks shared by every public entry point (done once, up front)."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from ..errors import LevelsError, PointsError
+
+MAX_LEVELS = 64  # 2**64 points never fit anywhere; the size cap catches far fewer
+
+
+def as_levels(levels) -> int:
+    """A non-negative int level count, or :class:`LevelsError`."""
+    if isinstance(levels, bool) or not isinstance(levels, numbers.Integral):
+        if isinstance(levels, float) and levels.is_integer():
+            levels = int(levels)
+        else:
+            raise LevelsError(f"levels must be a non-negative integer, got {levels!r}")
+    levels = int(levels)
+    if levels < 0:
+        raise LevelsError(f"levels must be a non-negative integer, got {levels}")
+    if levels > MAX_LEVELS:
+        raise LevelsError(f"levels={levels} is absurd: each level doubles the points (at most {MAX_LEVELS})")
+    return levels
+
+
+def as_points(points) -> tuple:
+    """Control points as a C-contiguous float64 ``(n, d)`` array, and whether the input was 1-D.
+
+    Raises :class:`PointsError` for empty, ragged, non-numeric or non-finite input.
+    """
+    if isinstance(points, np.ndarray) and points.dtype.kind in "fiu":
+        arr = points
+    else:
+        if isinstance(points, (str, bytes)):
+            raise PointsError("points must be an array of numbers, not a string")
+        try:
+            arr = np.asarray(points)
+        except ValueError as exc:
+            raise PointsError("points are ragged: every point needs the same number of coordinates") from exc
+        if arr.dtype == object:
+            raise PointsError("points are ragged or not numbers: every point needs the same number of coordinates")
+        if arr.dtype.kind not in "fiub":
+            raise PointsError(f"points must be numbers, got dtype {arr.dtype}")
+        if arr.dtype.kind == "b":
+            raise PointsError("points must be numbers, not booleans")
+    if arr.ndim == 1:
+        flat = True
+        arr = arr.reshape(-1, 1)
+    elif arr.ndim == 2:
+        flat = False
+    else:
+        raise PointsError(f"points must have shape (n, d) or (n,), got shape {arr.shape}")
+    if arr.shape[0] == 0:
+        raise PointsError("no points given")
+    if arr.shape[1] == 0:
+        raise PointsError("points have no coordinates (shape (n, 0))")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        bad = int(np.argwhere(~np.isfinite(arr))[0][0])
+        raise PointsError(f"point {bad} has a NaN or infinite coordinate")
+    return arr, flat

@@ -1,0 +1,22 @@
+"""Reading and writing control points and curves.
+
+Formats are chosen by file extension (:mod:`.formats`); every writer goes
+through :func:`.atomic.write_text_atomic`, so a failed call never leaves a
+partial file behind.
+"""
+
+from .atomic import write_text_atomic
+from .formats import Document, read_document, write_document, format_for, register_format, FORMATS
+
+__all__ = ["Document", "read_document", "write_document", "format_for", "register_format",
+           "FORMATS", "write_text_atomic", "read_points"]
+
+
+def read_points(path, fmt=None):
+    """The control points of a single-curve file (CSV or JSON) as an ``(n, d)`` array."""
+    doc = read_document(path, fmt)
+    if len(doc.curves) != 1:
+        from ..errors import FormatError
+
+        raise FormatError(f"{path}: expected one curve, found {len(doc.curves)}")
+    return doc.curves[0]

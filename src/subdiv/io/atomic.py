@@ -1,0 +1,34 @@
+"""Write-then-rename, so that output files are complete or absent."""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+
+
+def write_text_atomic(path: str, text: str | bytes) -> None:
+    """Write ``text`` to ``path`` (``"-"`` is stdout) all at once.
+
+    The data goes to a temporary file in the target directory, which is
+    renamed over ``path`` only once it is completely written.
+    """
+    if path == "-":
+        if isinstance(text, bytes):
+            sys.stdout.buffer.write(text)
+        else:
+            sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(text.encode("utf-8") if isinstance(text, str) else text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise

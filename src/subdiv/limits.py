@@ -1,0 +1,64 @@
+"""The output-size cap, checked before anything is allocated.
+
+Refinement doubles the point count per level, so a typo such as
+``--levels 40`` would ask for terabytes.  Every public entry point computes
+the exact output size first (:func:`subdiv.engine.output_count`) and refuses
+requests over the cap with the estimate in the message.
+
+The cap defaults to 2 GiB of float64 output and can be changed with the
+environment variable ``SUBDIV_MAX_OUTPUT_BYTES`` or :func:`set_max_output_bytes`.
+"""
+
+from __future__ import annotations
+
+import os
+
+from .errors import ResourceLimitError
+
+__all__ = ["DEFAULT_MAX_OUTPUT_BYTES", "max_output_bytes", "set_max_output_bytes", "check_output_size"]
+
+DEFAULT_MAX_OUTPUT_BYTES = 2 * 1024 ** 3
+_override = None
+
+
+def max_output_bytes() -> int:
+    """The cap in force: :func:`set_max_output_bytes`, else the environment, else 2 GiB."""
+    if _override is not None:
+        return _override
+    env = os.environ.get("SUBDIV_MAX_OUTPUT_BYTES")
+    if env:
+        try:
+            value = int(env)
+            if value > 0:
+                return value
+        except ValueError:
+            pass
+        raise ResourceLimitError(f"SUBDIV_MAX_OUTPUT_BYTES must be a positive integer, got {env!r}")
+    return DEFAULT_MAX_OUTPUT_BYTES
+
+
+def set_max_output_bytes(value: int | None) -> None:
+    """Set the cap for this process (``None`` restores the default)."""
+    global _override
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value <= 0):
+        raise ValueError(f"cap must be a positive integer number of bytes, got {value!r}")
+    _override = value
+
+
+def _human(nbytes: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if nbytes < 1024 or unit == "PiB":
+            return f"{nbytes:.1f} {unit}" if unit != "B" else f"{int(nbytes)} B"
+        nbytes /= 1024
+    return f"{nbytes:.3g} PiB"  # pragma: no cover
+
+
+def check_output_size(points: int, dim: int, what: str = "output") -> None:
+    """Raise :class:`ResourceLimitError` if ``points`` float64 rows of width ``dim`` exceed the cap."""
+    nbytes = points * dim * 8
+    cap = max_output_bytes()
+    if nbytes > cap:
+        pts = f"{points:.3g}" if points >= 10 ** 15 else f"{points:,}"
+        raise ResourceLimitError(
+            f"{what} would have {pts} points of dimension {dim} ({_human(nbytes)}), over the cap of "
+            f"{_human(cap)}; use fewer levels or raise SUBDIV_MAX_OUTPUT_BYTES")

@@ -1,0 +1,236 @@
+"""The mask of a binary subdivision step, as exact data.
+
+Convention (SPEC section 1, used everywhere in subdiv)::
+
+    p^{k+1}_i = sum_j a_{i-2j} p^k_j
+
+A :class:`Mask` stores the coefficients ``a_start, a_{start+1}, ...`` and the
+index ``start`` of the first one.  Leading and trailing zeros are trimmed, so
+two masks describing the same step compare equal.  Coefficients stay exact
+(``Fraction``) when they are rational; a mask with any float coefficient is a
+float mask.  Only :meth:`Mask.to_float` leaves exact arithmetic, and only the
+engine calls it.
+
+The even and odd rules are the two halves of the mask::
+
+    p_{2i}   = sum_m e_m p_{i + e0 + m},   a_{-2(e0+m)}  = e_m
+    p_{2i+1} = sum_m o_m p_{i + o0 + m},   a_{1-2(o0+m)} = o_m
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from .errors import MaskError
+from .numbers import is_exact, parse_number
+
+__all__ = ["Mask", "Rule"]
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One stencil: ``p_new = sum_m coeffs[m] * p_{i + offset + m}``."""
+
+    offset: int
+    coeffs: tuple
+
+    def __len__(self) -> int:
+        return len(self.coeffs)
+
+
+def _coerce(c):
+    if isinstance(c, (int, Fraction)) and not isinstance(c, bool):
+        return Fraction(c)
+    if isinstance(c, (float, np.floating)):
+        if not math.isfinite(c):
+            raise MaskError(f"mask coefficient is not finite: {c!r}")
+        return float(c)
+    if isinstance(c, np.integer):
+        return Fraction(int(c))
+    if isinstance(c, str):
+        try:
+            return parse_number(c)
+        except Exception as exc:  # ParameterError -> MaskError, same text
+            raise MaskError(f"mask coefficient is not a number: {c!r}") from exc
+    if getattr(c, "is_Rational", False) is True:
+        return Fraction(int(c.p), int(c.q))
+    if getattr(c, "is_number", False) is True:  # other SymPy numbers
+        f = float(c)
+        if not math.isfinite(f):
+            raise MaskError(f"mask coefficient is not finite: {c!r}")
+        return f
+    raise MaskError(f"mask coefficient is not a number: {c!r}")
+
+
+class Mask:
+    """Exact mask of a binary subdivision step.
+
+    Parameters
+    ----------
+    coeffs : sequence of numbers
+        ``a_start, a_{start+1}, ...``.  ints, Fractions and rational strings
+        stay exact; floats make a float mask.
+    start : int
+        Index of the first coefficient.
+
+    Examples
+    --------
+    The cubic B-spline, symbol ``(1+z)^4 / 8``:
+
+    >>> m = Mask(["1/8", "1/2", "3/4", "1/2", "1/8"], start=-2)
+    >>> m.even_rule
+    Rule(offset=-1, coeffs=(Fraction(1, 8), Fraction(3, 4), Fraction(1, 8)))
+    >>> m.odd_rule
+    Rule(offset=0, coeffs=(Fraction(1, 2), Fraction(1, 2)))
+    """
+
+    __slots__ = ("_coeffs", "_start", "_float")
+
+    def __init__(self, coeffs: Iterable, start: int = 0):
+        if isinstance(start, bool) or not isinstance(start, (int, np.integer)):
+            raise MaskError(f"mask start index must be an integer, got {start!r}")
+        if isinstance(coeffs, (str, bytes)):
+            raise MaskError("mask coefficients must be a sequence, not a string")
+        try:
+            values = [_coerce(c) for c in coeffs]
+        except TypeError as exc:
+            raise MaskError(f"mask coefficients must be a sequence of numbers: {exc}") from exc
+        lo, hi = 0, len(values)
+        while lo < hi and values[lo] == 0:
+            lo += 1
+        while hi > lo and values[hi - 1] == 0:
+            hi -= 1
+        if lo == hi:
+            raise MaskError("mask is empty (no non-zero coefficient)")
+        if any(isinstance(v, float) for v in values[lo:hi]):
+            values = [float(v) for v in values]
+        self._coeffs = tuple(values[lo:hi])
+        self._start = int(start) + lo
+        self._float = None
+
+    # -- construction -------------------------------------------------------
+    @classmethod
+    def from_rules(cls, even: Sequence, even_offset: int, odd: Sequence, odd_offset: int) -> "Mask":
+        """Build the mask from an even and an odd rule (SPEC section 1).
+
+        Examples
+        --------
+        Chaikin's corner cutting, ``p_{2i} = (p_{i-1} + 3 p_i)/4``,
+        ``p_{2i+1} = (3 p_i + p_{i+1})/4``:
+
+        >>> Mask.from_rules(["1/4", "3/4"], -1, ["3/4", "1/4"], 0)
+        Mask(['1/4', '3/4', '3/4', '1/4'], start=-1)
+        """
+        if len(even) == 0 and len(odd) == 0:
+            raise MaskError("mask is empty: both rules have no coefficient")
+        entries = {}
+        for m, c in enumerate(even):
+            entries[-2 * (even_offset + m)] = c
+        for m, c in enumerate(odd):
+            entries[1 - 2 * (odd_offset + m)] = c
+        lo, hi = min(entries), max(entries)
+        return cls([entries.get(i, 0) for i in range(lo, hi + 1)], lo)
+
+    # -- data ---------------------------------------------------------------
+    @property
+    def coeffs(self) -> tuple:
+        """Coefficients ``a_start .. a_end`` (Fractions, or floats)."""
+        return self._coeffs
+
+    @property
+    def start(self) -> int:
+        return self._start
+
+    @property
+    def end(self) -> int:
+        """Index of the last non-zero coefficient."""
+        return self._start + len(self._coeffs) - 1
+
+    @property
+    def is_exact(self) -> bool:
+        return all(is_exact(c) for c in self._coeffs)
+
+    def __len__(self) -> int:
+        return len(self._coeffs)
+
+    def __getitem__(self, i: int):
+        """``mask[i]`` is ``a_i`` (zero outside the support)."""
+        j = i - self._start
+        return self._coeffs[j] if 0 <= j < len(self._coeffs) else 0
+
+    def items(self):
+        """Pairs ``(i, a_i)`` over the support."""
+        return [(self._start + j, c) for j, c in enumerate(self._coeffs)]
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Mask) and self._start == other._start and self._coeffs == other._coeffs
+
+    def __hash__(self) -> int:
+        return hash((self._start, self._coeffs))
+
+    def __repr__(self) -> str:
+        shown = [str(c) if is_exact(c) else repr(c) for c in self._coeffs]
+        return f"Mask({shown!r}, start={self._start})"
+
+    # -- rules --------------------------------------------------------------
+    def _rule(self, parity: int) -> Rule:
+        idx = [i for i in range(self.start, self.end + 1) if (i - parity) % 2 == 0 and self[i] != 0]
+        if not idx:
+            return Rule(0, ())
+        # a_{parity - 2(o + m)} = r_m; the largest index gives m = 0.
+        offset = (parity - max(idx)) // 2
+        n = (max(idx) - min(idx)) // 2 + 1
+        return Rule(offset, tuple(self[parity - 2 * (offset + m)] for m in range(n)))
+
+    @property
+    def even_rule(self) -> Rule:
+        return self._rule(0)
+
+    @property
+    def odd_rule(self) -> Rule:
+        return self._rule(1)
+
+    def rule_sums(self) -> tuple:
+        """``(sum_i a_{2i}, sum_i a_{2i+1})``: both 1 for a convergent scheme."""
+        even = sum((c for i, c in self.items() if i % 2 == 0), Fraction(0))
+        odd = sum((c for i, c in self.items() if i % 2 != 0), Fraction(0))
+        return even, odd
+
+    @property
+    def width(self) -> int:
+        """Number of old points the longer of the two rules reads."""
+        return max(len(self.even_rule), len(self.odd_rule))
+
+    # -- symbol -------------------------------------------------------------
+    def symbol(self, z=None):
+        """The Laurent polynomial ``a(z) = sum_i a_i z^i``.
+
+        With ``z`` given, evaluates it (exactly for Fraction ``z``); without,
+        returns a SymPy expression in the symbol ``z``.
+        """
+        if z is None:
+            import sympy
+
+            zs = sympy.Symbol("z")
+            conv = (lambda c: sympy.Rational(c.numerator, c.denominator)) if self.is_exact else sympy.Float
+            return sympy.Add(*[conv(c) * zs ** i for i, c in self.items()])
+        return sum(c * z ** i for i, c in self.items())
+
+    def to_float(self) -> np.ndarray:
+        """Coefficients as a read-only float64 array (engine use)."""
+        if self._float is None:
+            arr = np.array([float(c) for c in self._coeffs], dtype=np.float64)
+            arr.setflags(write=False)
+            self._float = arr
+        return self._float
+
+    # -- json ---------------------------------------------------------------
+    def to_json(self) -> dict:
+        """``{"start": int, "coefficients": [...]}``, exact strings where exact."""
+        return {"start": self._start,
+                "coefficients": [str(c) if is_exact(c) else float(c) for c in self._coeffs]}

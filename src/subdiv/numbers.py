@@ -1,0 +1,153 @@
+"""Parsing of user-typed numbers, keeping them exact where they can be.
+
+A parameter such as ``w=1/16`` or ``u=0.5`` is a rational number and is kept
+as a :class:`fractions.Fraction`, so that masks built from it stay exact and
+the analysis can prove things about them.  Expressions such as ``pi/6`` or
+``sqrt(2)/3`` are evaluated by a small whitelist evaluator (never ``eval``)
+and become floats; the source text is kept by the caller if it needs a
+symbolic form.
+
+Python floats passed directly stay floats: ``Fraction(0.1)`` is not what a
+user who typed ``0.1`` meant, and the decimal string path exists for them.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import numbers
+import operator
+import re
+from fractions import Fraction
+
+from .errors import ParameterError
+
+__all__ = ["parse_number", "parse_rational", "is_exact", "as_float"]
+
+_RATIONAL = re.compile(r"^\s*[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?(\s*/\s*[+-]?\d+)?\s*$")
+
+_CONSTANTS = {"pi": math.pi, "e": math.e, "tau": math.tau}
+_FUNCTIONS = {
+    "sqrt": math.sqrt, "sin": math.sin, "cos": math.cos, "tan": math.tan,
+    "exp": math.exp, "log": math.log, "abs": abs,
+}
+_BINOPS = {
+    ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+    ast.Div: operator.truediv, ast.Pow: operator.pow,
+}
+_UNOPS = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+_MAX_EXPR_LEN = 200
+_MAX_EXPONENT = 64
+
+
+def is_exact(x) -> bool:
+    """True for ints and Fractions (and SymPy rationals), False for floats."""
+    if isinstance(x, bool):
+        return False
+    if isinstance(x, (int, Fraction)):
+        return True
+    return getattr(x, "is_Rational", False) is True
+
+
+def as_float(x) -> float:
+    return float(x)
+
+
+def parse_rational(text: str) -> Fraction | None:
+    """Parse ``"3"``, ``"-1/16"``, ``"0.25"``, ``"1e-3"`` exactly; else None."""
+    if not _RATIONAL.match(text):
+        return None
+    num, _, den = text.partition("/")
+    try:
+        value = Fraction(num.strip())
+        d = Fraction(den.strip()) if den else Fraction(1)
+    except (ValueError, ZeroDivisionError) as exc:
+        raise ParameterError(f"not a number: {text.strip()!r}") from exc
+    if d == 0:
+        raise ParameterError(f"division by zero in {text.strip()!r}")
+    return value / d
+
+
+def _eval(node, text):
+    if isinstance(node, ast.Expression):
+        return _eval(node.body, text)
+    if isinstance(node, ast.Constant) and type(node.value) in (int, float):
+        return Fraction(node.value) if isinstance(node.value, int) else node.value
+    if isinstance(node, ast.Name) and node.id in _CONSTANTS:
+        return _CONSTANTS[node.id]
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+        left, right = _eval(node.left, text), _eval(node.right, text)
+        if isinstance(node.op, ast.Pow) and abs(float(right)) > _MAX_EXPONENT:
+            raise ParameterError(f"exponent too large in {text!r}")
+        if isinstance(node.op, ast.Pow) and is_exact(right) and Fraction(right).denominator != 1:
+            left, right = float(left), float(right)
+        return _BINOPS[type(node.op)](left, right)
+    if isinstance(node, ast.UnaryOp) and type(node.op) in _UNOPS:
+        return _UNOPS[type(node.op)](_eval(node.operand, text))
+    if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+            and node.func.id in _FUNCTIONS and len(node.args) == 1 and not node.keywords):
+        return _FUNCTIONS[node.func.id](float(_eval(node.args[0], text)))
+    allowed = ", ".join(sorted(_CONSTANTS) + [f + "()" for f in sorted(_FUNCTIONS)])
+    raise ParameterError(f"not a number: {text!r} (expressions may use + - * / **, "
+                         f"parentheses and {allowed})")
+
+
+def parse_number(value) -> Fraction | float:
+    """Turn a user-supplied parameter value into an exact or float number.
+
+    Parameters
+    ----------
+    value : int, Fraction, float or str
+        Strings may be rationals (``"1/16"``, ``"0.3"``) which stay exact, or
+        expressions such as ``"pi/6"`` which are evaluated to a float.
+
+    Returns
+    -------
+    Fraction or float
+
+    Raises
+    ------
+    ParameterError
+        For booleans, non-numeric strings, NaN and infinities.
+
+    Examples
+    --------
+    >>> parse_number("1/16")
+    Fraction(1, 16)
+    >>> parse_number("0.5")
+    Fraction(1, 2)
+    >>> round(parse_number("pi/6"), 12)
+    0.523598775598
+    """
+    if isinstance(value, bool):
+        raise ParameterError(f"not a number: {value!r}")
+    if isinstance(value, (int, Fraction)):
+        return Fraction(value)
+    if getattr(value, "is_Rational", False) is True:  # SymPy Rational
+        return Fraction(int(value.p), int(value.q))
+    if isinstance(value, numbers.Real) and not isinstance(value, str):
+        result = float(value)
+    elif isinstance(value, str):
+        if len(value) > _MAX_EXPR_LEN:
+            raise ParameterError(f"number text too long ({len(value)} characters)")
+        exact = parse_rational(value)
+        if exact is not None:
+            return exact
+        try:
+            tree = ast.parse(value.strip(), mode="eval")
+        except (SyntaxError, ValueError) as exc:
+            raise ParameterError(f"not a number: {value.strip()!r}") from exc
+        try:
+            result = _eval(tree, value.strip())
+        except (ZeroDivisionError, OverflowError, ValueError, TypeError) as exc:
+            if isinstance(exc, ParameterError):
+                raise
+            raise ParameterError(f"cannot evaluate {value.strip()!r}: {exc}") from exc
+        if isinstance(result, Fraction):
+            return result
+        result = float(result)
+    else:
+        raise ParameterError(f"not a number: {value!r}")
+    if not math.isfinite(result):
+        raise ParameterError(f"not a finite number: {value!r}")
+    return result

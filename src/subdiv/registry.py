@@ -1,0 +1,148 @@
+"""The catalogue of named schemes.
+
+Each scheme module in :mod:`subdiv.catalog` calls :func:`register` with a
+:class:`SchemeSpec`: a name, its parameters and a ``build`` function that
+returns a :class:`~subdiv.mask.Mask` (stationary) or a function from level
+to Mask (non-stationary).  The modules are discovered automatically, so a new
+scheme is one new file.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from .errors import ParameterError, UnknownSchemeError
+from .mask import Mask
+from .numbers import parse_number
+from .scheme import Param, Scheme
+
+__all__ = ["SchemeSpec", "register", "scheme", "schemes", "spec"]
+
+_REGISTRY: dict = {}
+_ALIASES: dict = {}
+_loaded = False
+
+
+@dataclass(frozen=True)
+class SchemeSpec:
+    """Registry entry: how to build a scheme from parameter values."""
+
+    name: str
+    build: Callable[..., Any]
+    params: tuple = ()
+    summary: str = ""
+    reference: str = ""
+    stationary: bool = True
+    aliases: tuple = field(default=())
+
+    def describe(self) -> dict:
+        return {"name": self.name, "summary": self.summary, "reference": self.reference,
+                "stationary": self.stationary, "aliases": list(self.aliases),
+                "params": [p.describe() for p in self.params]}
+
+
+def register(spec: SchemeSpec) -> SchemeSpec:
+    """Add a scheme to the catalogue (called by the scheme modules)."""
+    for key in (spec.name, *spec.aliases):
+        if key in _REGISTRY or key in _ALIASES:
+            raise ValueError(f"scheme name {key!r} registered twice")
+    _REGISTRY[spec.name] = spec
+    for a in spec.aliases:
+        _ALIASES[a] = spec.name
+    return spec
+
+
+def _load() -> None:
+    global _loaded
+    if not _loaded:
+        _loaded = True
+        importlib.import_module(__package__ + ".catalog")  # registers every scheme module
+
+
+def spec(name: str) -> SchemeSpec:
+    """The :class:`SchemeSpec` registered under ``name`` (or an alias)."""
+    _load()
+    if not isinstance(name, str):
+        raise UnknownSchemeError(f"scheme name must be a string, got {name!r}")
+    key = _ALIASES.get(name, name)
+    if key not in _REGISTRY:
+        raise UnknownSchemeError(f"unknown scheme {name!r}; known schemes: {', '.join(sorted(_REGISTRY))}")
+    return _REGISTRY[key]
+
+
+def schemes() -> list:
+    """Descriptions (name, parameters, reference) of every registered scheme."""
+    _load()
+    return [_REGISTRY[k].describe() for k in sorted(_REGISTRY)]
+
+
+def _parse_param(p: Param, value):
+    if p.kind == "number":
+        return parse_number(value)
+    if p.kind == "int":
+        if isinstance(value, str):
+            v = parse_number(value)
+        elif isinstance(value, bool):
+            raise ParameterError(f"parameter {p.name!r} must be an integer, got {value!r}")
+        else:
+            v = value
+        try:
+            if int(v) != v:
+                raise ValueError
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(f"parameter {p.name!r} must be an integer, got {value!r}") from None
+        return int(v)
+    if p.kind == "bool":
+        if isinstance(value, bool):
+            return value
+        if isinstance(value, str) and value.strip().lower() in ("1", "true", "yes", "on"):
+            return True
+        if isinstance(value, str) and value.strip().lower() in ("0", "false", "no", "off"):
+            return False
+        raise ParameterError(f"parameter {p.name!r} must be true or false, got {value!r}")
+    if p.kind == "raw":
+        return value
+    raise AssertionError(p.kind)
+
+
+def scheme(name: str, **params) -> Scheme:
+    """Make a scheme from the registry.
+
+    Parameters
+    ----------
+    name : str
+        A registered name; :func:`schemes` lists them.
+    **params
+        Scheme parameters.  Numbers may be given as strings: ``"1/16"`` and
+        ``"0.3"`` stay exact, ``"pi/6"`` becomes a float.
+
+    Raises
+    ------
+    UnknownSchemeError, ParameterError
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> subdiv.scheme("dlg", w="1/16").mask().coeffs[:2]
+    (Fraction(-1, 16), Fraction(0, 1))
+    """
+    sp = spec(name)
+    known = {p.name: p for p in sp.params}
+    unknown = sorted(set(params) - set(known))
+    if unknown:
+        valid = ", ".join(known) if known else "none"
+        raise ParameterError(f"scheme {sp.name!r} has no parameter {unknown[0]!r} (parameters: {valid})")
+    values = {}
+    for p in sp.params:
+        v = _parse_param(p, params[p.name]) if p.name in params else p.default
+        if p.check is not None:
+            p.check(v)
+        values[p.name] = v
+    built = sp.build(**values)
+    if isinstance(built, Scheme):
+        return built
+    if isinstance(built, Mask):
+        return Scheme.stationary_from(sp.name, values, built)
+    return Scheme(sp.name, values, built, stationary=False)

@@ -1,0 +1,122 @@
+"""A subdivision scheme: a function from level to :class:`~subdiv.mask.Mask`.
+
+A stationary scheme has one mask for every level; a non-stationary scheme
+(such as Siddiqi-Younis) computes a mask per level.  Both are the same type:
+the engine and the analysis only ever ask ``scheme.mask(level)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+from .mask import Mask
+
+__all__ = ["Scheme", "Param"]
+
+
+@dataclass(frozen=True)
+class Param:
+    """Declaration of one scheme parameter.
+
+    ``kind`` is ``"number"`` (exact rational, or float / expression),
+    ``"int"`` or ``"bool"``.  ``check`` raises :class:`ParameterError` for
+    values outside the supported range.
+    """
+
+    name: str
+    kind: str
+    default: Any
+    doc: str = ""
+    check: Callable[[Any], None] | None = None
+
+    def describe(self) -> dict:
+        return {"name": self.name, "kind": self.kind, "default": str(self.default), "doc": self.doc}
+
+
+@dataclass(frozen=True, eq=False)
+class Scheme:
+    """A binary subdivision scheme.
+
+    Use :func:`subdiv.scheme` to make one from the registry.
+
+    Attributes
+    ----------
+    name : str
+        Registry name (``"tan4"``, ``"dlg"`` ...).
+    params : Mapping
+        Parameter values after parsing (Fractions stay exact).
+    stationary : bool
+        True if every level uses the same mask.
+    """
+
+    name: str
+    params: Mapping[str, Any]
+    mask_at: Callable[[int], Mask] = field(repr=False)
+    stationary: bool = True
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @classmethod
+    def stationary_from(cls, name: str, params: Mapping[str, Any], mask: Mask) -> "Scheme":
+        return cls(name, dict(params), lambda level: mask, True)
+
+    def mask(self, level: int = 0) -> Mask:
+        """The mask applied to go from level ``level`` to ``level + 1``."""
+        if self.stationary:
+            level = 0
+        m = self._cache.get(level)
+        if m is None:
+            m = self._cache[level] = self.mask_at(level)
+        return m
+
+    def masks(self, levels: int, first_level: int = 0) -> list:
+        """Masks of ``levels`` consecutive steps starting at ``first_level``."""
+        return [self.mask(first_level + k) for k in range(levels)]
+
+    def refine(self, points, levels: int = 1, closed: bool = True, boundary: str | None = None,
+               first_level: int = 0, out=None):
+        """Refine control points ``levels`` times.
+
+        Parameters
+        ----------
+        points : array_like, shape (n, d) or (n,)
+            Control points (any dimension d >= 1).
+        levels : int
+            Number of subdivision steps (>= 0).
+        closed : bool
+            Periodic (closed polygon) if True, else an open polyline.
+        boundary : {"reflect", "trim"}, optional
+            Treatment of the ends of open curves; see
+            :data:`subdiv.engine.plan.BOUNDARIES`.  Default ``"reflect"``:
+            the curve ends at the first and last control points.
+        first_level : int
+            Level of the input points (matters only for non-stationary
+            schemes).
+        out : ndarray, optional
+            Preallocated float64 output of the right shape to fill.
+
+        Returns
+        -------
+        ndarray of shape (m, d)
+
+        Examples
+        --------
+        >>> import subdiv
+        >>> subdiv.scheme("chaikin").refine([[0, 0], [4, 0], [4, 4], [0, 4]], levels=1)[:2]
+        array([[0., 1.],
+               [1., 0.]])
+        """
+        from .engine import refine
+
+        return refine(points, self, levels, closed=closed, boundary=boundary,
+                      first_level=first_level, out=out)
+
+    def refine_many(self, curves, levels: int = 1, closed: bool = True, boundary: str | None = None):
+        """Refine a list of curves with the same settings; returns a list of arrays."""
+        from .engine import refine_many
+
+        return refine_many(curves, self, levels, closed=closed, boundary=boundary)
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        return f"Scheme({self.name!r}{', ' if args else ''}{args})"

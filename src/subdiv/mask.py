@@ -29,7 +29,10 @@ import numpy as np
 from .errors import MaskError
 from .numbers import is_exact, parse_number
 
-__all__ = ["Mask", "Rule"]
+__all__ = ["Mask", "Rule", "MAX_INDEX"]
+
+MAX_INDEX = 1_000
+"""Largest ``|i|`` of a non-zero ``a_i``: the engine's ghost-point reach grows with it."""
 
 
 @dataclass(frozen=True)
@@ -109,8 +112,12 @@ class Mask:
             raise MaskError("mask is empty (no non-zero coefficient)")
         if any(isinstance(v, float) for v in values[lo:hi]):
             values = [float(v) for v in values]
+        first, last = int(start) + lo, int(start) + hi - 1
+        if max(abs(first), abs(last)) > MAX_INDEX:
+            raise MaskError(f"mask indices {first}..{last} are too far from 0 (|index| at most "
+                            f"{MAX_INDEX}); a far-off mask only shifts the curve")
         self._coeffs = tuple(values[lo:hi])
-        self._start = int(start) + lo
+        self._start = first
         self._float = None
 
     # -- construction -------------------------------------------------------
@@ -128,6 +135,11 @@ class Mask:
         """
         if len(even) == 0 and len(odd) == 0:
             raise MaskError("mask is empty: both rules have no coefficient")
+        for off in (even_offset, odd_offset):
+            if isinstance(off, bool) or not isinstance(off, (int, np.integer)):
+                raise MaskError(f"rule offset must be an integer, got {off!r}")
+            if abs(int(off)) > MAX_INDEX:  # checked before the span is allocated
+                raise MaskError(f"rule offset {off} is too far from 0 (at most {MAX_INDEX})")
         entries = {}
         for m, c in enumerate(even):
             entries[-2 * (even_offset + m)] = c

@@ -38,6 +38,10 @@ _BINOPS = {
 _UNOPS = {ast.UAdd: operator.pos, ast.USub: operator.neg}
 _MAX_EXPR_LEN = 200
 _MAX_EXPONENT = 64
+# Exact powers and decimal exponents are bounded so that typed text cannot ask
+# for a number with millions of digits (Fraction("1e999999999") never returns).
+_MAX_DECIMAL_EXPONENT = 1000
+_MAX_EXACT_BITS = 1 << 14
 
 
 def is_exact(x) -> bool:
@@ -55,8 +59,11 @@ def as_float(x) -> float:
 
 def parse_rational(text: str) -> Fraction | None:
     """Parse ``"3"``, ``"-1/16"``, ``"0.25"``, ``"1e-3"`` exactly; else None."""
-    if not _RATIONAL.match(text):
+    m = _RATIONAL.match(text)
+    if not m:
         return None
+    if m.group(3) and abs(int(m.group(3)[1:])) > _MAX_DECIMAL_EXPONENT:
+        raise ParameterError(f"exponent too large in {text.strip()!r} (at most {_MAX_DECIMAL_EXPONENT})")
     num, _, den = text.partition("/")
     try:
         value = Fraction(num.strip())
@@ -81,6 +88,10 @@ def _eval(node, text):
             raise ParameterError(f"exponent too large in {text!r}")
         if isinstance(node.op, ast.Pow) and is_exact(right) and Fraction(right).denominator != 1:
             left, right = float(left), float(right)
+        if isinstance(node.op, ast.Pow) and is_exact(left) and is_exact(right):
+            size = max(Fraction(left).numerator.bit_length(), Fraction(left).denominator.bit_length())
+            if size * abs(int(right)) > _MAX_EXACT_BITS:
+                raise ParameterError(f"number too large in {text!r}")
         return _BINOPS[type(node.op)](left, right)
     if isinstance(node, ast.UnaryOp) and type(node.op) in _UNOPS:
         return _UNOPS[type(node.op)](_eval(node.operand, text))
@@ -145,6 +156,8 @@ def parse_number(value) -> Fraction | float:
             raise ParameterError(f"cannot evaluate {value.strip()!r}: {exc}") from exc
         if isinstance(result, Fraction):
             return result
+        if isinstance(result, complex):  # (-8)**(1/3) in float arithmetic
+            raise ParameterError(f"not a real number: {value.strip()!r}")
         result = float(result)
     else:
         raise ParameterError(f"not a number: {value!r}")

@@ -95,14 +95,21 @@ def custom_mask(mask=None, coeffs=None, start=None, even=None, even_offset=0, od
     if coeffs is not None:
         if isinstance(coeffs, str):
             coeffs = _numbers(coeffs)
-        coeffs = list(coeffs)
+        try:
+            coeffs = list(coeffs)
+        except TypeError:
+            raise ParameterError(f"coeffs must be a sequence of numbers or text, got "
+                                 f"{type(coeffs).__name__}") from None
         if start is None:
             start = -((len(coeffs) - 1) // 2)
         return Mask(coeffs, _as_int(start, "start"))
     if even is None or odd is None:
         raise ParameterError("custom scheme by rules needs both 'even' and 'odd'")
-    even = _numbers(even) if isinstance(even, str) else list(even)
-    odd = _numbers(odd) if isinstance(odd, str) else list(odd)
+    try:
+        even = _numbers(even) if isinstance(even, str) else list(even)
+        odd = _numbers(odd) if isinstance(odd, str) else list(odd)
+    except TypeError:
+        raise ParameterError("even and odd rules must be sequences of numbers or text") from None
     return Mask.from_rules(even, _as_int(even_offset, "even_offset"), odd, _as_int(odd_offset, "odd_offset"))
 
 
@@ -111,7 +118,7 @@ def _as_int(v, name):
         if isinstance(v, bool) or int(v) != float(v):
             raise ValueError
         return int(v)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterError(f"{name} must be an integer, got {v!r}") from None
 
 

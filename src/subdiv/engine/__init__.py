@@ -106,7 +106,11 @@ def _prepare(points, scheme, levels, closed, boundary, first_level):
 def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, first_level: int = 0, out=None):
     """Refine ``points`` with ``scheme`` ``levels`` times; see :meth:`subdiv.Scheme.refine`."""
     P, flat, mode, count = _prepare(points, scheme, levels, closed, boundary, first_level)
-    result = reference.refine(P, steps_for(scheme, levels, first_level), mode) if levels else P.copy()
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below
+        result = reference.refine(P, steps_for(scheme, levels, first_level), mode) if levels else P.copy()
+    if levels and not np.isfinite(result).all():  # inputs are finite, so this is float64 overflow
+        raise PointsError("refined coordinates overflow float64; scale the control points "
+                          "(or the mask) down")
     if flat:
         result = result.reshape(-1)
     if out is not None:

@@ -15,6 +15,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from ..errors import MaskError
 from ..mask import Mask
 
 BOUNDARIES = ("reflect", "trim")
@@ -41,8 +42,11 @@ class Step:
     @classmethod
     def of(cls, mask: Mask) -> "Step":
         e, o = mask.even_rule, mask.odd_rule
-        fe = np.array([float(c) for c in e.coeffs]) if len(e) else np.zeros(0)
-        fo = np.array([float(c) for c in o.coeffs]) if len(o) else np.zeros(0)
+        try:
+            fe = np.array([float(c) for c in e.coeffs]) if len(e) else np.zeros(0)
+            fo = np.array([float(c) for c in o.coeffs]) if len(o) else np.zeros(0)
+        except OverflowError:  # an exact coefficient such as 10**400 has no float64
+            raise MaskError("a mask coefficient is too large for float64 arithmetic") from None
         return cls(fe, e.offset, fo, o.offset, mask.start + mask.end)
 
     @property

@@ -20,15 +20,22 @@ def write_text_atomic(path: str, text: str | bytes) -> None:
             sys.stdout.write(text)
         sys.stdout.flush()
         return
+    from ..errors import FormatError
+
     directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=".tmp", dir=directory)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(text.encode("utf-8") if isinstance(text, str) else text)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError):  # disk full, target is a directory ...
+            raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
         raise

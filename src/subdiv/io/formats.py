@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import FormatError, PointsError
 
 MAX_INPUT_BYTES = 512 * 1024 ** 2
+_FLOAT_MAX = int(sys.float_info.max)
 
 
 @dataclass
@@ -164,6 +165,8 @@ def _points_from_json(data, where: str) -> np.ndarray:
         for v in p:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise FormatError(f"{where}: point {i} has a non-numeric coordinate {v!r}")
+            if isinstance(v, int) and abs(v) > _FLOAT_MAX:
+                raise PointsError(f"{where}: point {i} has a coordinate too large for float64")
             if not math.isfinite(v):
                 raise PointsError(f"{where}: point {i} has a NaN or infinite coordinate")
     try:
@@ -180,6 +183,8 @@ def read_json(text: str, name: str) -> Document:
         raise FormatError(f"{name}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from exc
     except RecursionError:
         raise FormatError(f"{name}: malformed JSON: nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer literal over Python's 4300-digit limit
+        raise FormatError(f"{name}: malformed JSON: {exc}") from None
     closed = None
     if isinstance(data, dict):
         if "points" not in data:

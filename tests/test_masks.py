@@ -163,3 +163,8 @@ def test_schemes_listing():
     assert {"tan", "tan4", "dlg", "cao-tan", "dfh", "bspline", "chaikin", "siddiqi-ahmad", "custom"} <= names
     tan = next(s for s in subdiv.schemes() if s["name"] == "tan")
     assert [p["name"] for p in tan["params"]] == ["u", "v"]
+
+
+def test_missing_scheme_says_why():
+    with pytest.raises(UnknownSchemeError, match="'siddiqi-rehan' is not available: .*never invents a mask"):
+        subdiv.scheme("siddiqi-rehan")

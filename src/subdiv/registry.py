@@ -22,6 +22,13 @@ __all__ = ["SchemeSpec", "register", "scheme", "schemes", "spec"]
 
 _REGISTRY: dict = {}
 _ALIASES: dict = {}
+
+MISSING = {
+    "siddiqi-rehan": "the Siddiqi-Rehan (2009) stationary C^1 five-point scheme (ref. [16] of Siddiqi & "
+                     "Younis) is not shipped: its mask is not in the source papers and could not be found, "
+                     "and subdiv never invents a mask",
+}
+"""Schemes the papers name whose masks are unknown to us: asking for one says why it is missing."""
 _loaded = False
 
 
@@ -67,6 +74,8 @@ def spec(name: str) -> SchemeSpec:
     if not isinstance(name, str):
         raise UnknownSchemeError(f"scheme name must be a string, got {name!r}")
     key = _ALIASES.get(name, name)
+    if key in MISSING and key not in _REGISTRY:
+        raise UnknownSchemeError(f"scheme {name!r} is not available: {MISSING[key]}")
     if key not in _REGISTRY:
         raise UnknownSchemeError(f"unknown scheme {name!r}; known schemes: {', '.join(sorted(_REGISTRY))}")
     return _REGISTRY[key]

@@ -1,0 +1,89 @@
+"""How the playground presents each registered scheme parameter.
+
+The registry says what a parameter is (name, kind, default, doc); it says
+nothing about a sensible slider range, which is a matter of presentation and
+so lives here.  Ranges cover the regions the papers discuss (Tan-Wang-Shi's
+``-32/329 < v < 576/329``, DLG's ``0 < w < (sqrt 5 - 1)/8``, Siddiqi-Younis'
+``0 < alpha < pi/3``) with some margin, so a user can also watch a scheme fail.
+A slider never limits what can be typed: every number parameter also has a
+text box that takes exact values such as ``1/16`` or ``pi/6``.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["controls_for", "describe_schemes"]
+
+# (min, max, step) by parameter name; steps are decimal so slider values stay exact rationals.
+_RANGES = {
+    "u": (-1.0, 3.0, 0.01),
+    "v": (-0.5, 2.0, 0.01),
+    "w": (-0.1, 0.25, 0.005),
+    "alpha": (0.01, round(math.pi / 3, 2), 0.01),
+    "degree": (0, 12, 1),
+}
+
+# The custom scheme takes its mask in several equivalent forms; the page offers the text form only.
+_HIDDEN = {"custom": {"coeffs", "start", "even", "even_offset", "odd", "odd_offset"}}
+
+
+def _default_number(text: str) -> float:
+    from ..numbers import parse_number
+
+    try:
+        return float(parse_number(text))
+    except Exception:  # an expression default the page cannot place falls back to 0
+        return 0.0
+
+
+def controls_for(scheme_name: str, params: list) -> list:
+    """UI controls for the parameter descriptions of one scheme.
+
+    Parameters
+    ----------
+    scheme_name : str
+        Registry name.
+    params : list of dict
+        ``SchemeSpec.describe()["params"]``.
+
+    Returns
+    -------
+    list of dict
+        The description plus ``control`` (``"slider"``, ``"checkbox"`` or
+        ``"text"``) and, for sliders, ``min``, ``max``, ``step``.
+
+    Examples
+    --------
+    >>> controls_for("dlg", [{"name": "w", "kind": "number", "default": "1/16", "doc": ""}])[0]["max"]
+    0.25
+    """
+    out = []
+    for p in params:
+        if p["name"] in _HIDDEN.get(scheme_name, ()):
+            continue
+        c = dict(p)
+        if p["kind"] in ("number", "int"):
+            lo, hi, step = _RANGES.get(p["name"], (None, None, None))
+            if lo is None:
+                d = _default_number(p["default"])
+                lo, hi, step = (d - 1, d + 1, 0.01) if p["kind"] == "number" else (0, max(10, int(d) * 2), 1)
+            c.update(control="slider", min=lo, max=hi, step=step)
+        elif p["kind"] == "bool":
+            c["control"] = "checkbox"
+        else:
+            c["control"] = "text"
+        out.append(c)
+    return out
+
+
+def describe_schemes() -> list:
+    """``subdiv.schemes()`` with a ``controls`` list added to each entry."""
+    from .. import schemes
+
+    items = []
+    for s in schemes():
+        s = dict(s)
+        s["controls"] = controls_for(s["name"], s["params"])
+        items.append(s)
+    return items

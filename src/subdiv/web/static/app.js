@@ -1,0 +1,584 @@
+// subdiv playground: draws what the server computes. All refinement, curvature and
+// analysis come from the JSON API (the library); this file only handles input and drawing.
+"use strict";
+
+const W = 800, H = 600;            // world coordinates: x right, y up, origin bottom-left
+const HIT = 9;                     // pick radius in canvas pixels
+const PALETTE = ["#d9480f", "#2b8a3e", "#7048e8", "#c2255c", "#0b7285", "#e67700", "#495057"];
+const DEFAULT_POINTS = [[170, 150], [400, 90], [630, 160], [680, 400], [420, 500], [150, 430]];
+
+const state = {
+  scheme: "tan", params: {}, levels: 5, closed: true, polygon: true, comb: false, combScale: 1,
+  overlays: [], points: DEFAULT_POINTS.map(p => p.slice()),
+};
+let registry = [];                  // /api/schemes entries
+let curves = {};                    // scheme name -> {points, curvature, error}
+let selected = -1, dragging = -1, redraws = 0, refineSeq = 0, analyzeSeq = 0;
+let refineBusy = false, refinePending = false, analyzeTimer = 0;
+
+const $ = id => document.getElementById(id);
+const canvas = $("canvas"), ctx = canvas.getContext("2d");
+
+// ---------------------------------------------------------------- API
+async function api(path, body) {
+  const opts = body === undefined ? {} : {
+    method: "POST", headers: {"Content-Type": "application/json"}, body: JSON.stringify(body)};
+  const res = await fetch(path, opts);
+  let data;
+  try { data = await res.json(); } catch (e) { data = {error: `bad response from server (${res.status})`}; }
+  if (!res.ok) throw new Error(data.error || `HTTP ${res.status}`);
+  return data;
+}
+
+function specOf(name) { return registry.find(s => s.name === name); }
+
+function paramsFor(name) {
+  // Only parameters the user set are sent; the registry supplies the defaults.
+  if (name !== state.scheme) return {};
+  const out = {};
+  for (const [k, v] of Object.entries(state.params)) if (v !== "" && v !== undefined) out[k] = v;
+  return out;
+}
+
+// ---------------------------------------------------------------- refinement
+function requestRefine() {
+  if (refineBusy) { refinePending = true; return; }   // drags coalesce into the latest state
+  refineBusy = true;
+  refineAll().finally(() => {
+    refineBusy = false;
+    if (refinePending) { refinePending = false; requestRefine(); }
+  });
+}
+
+async function refineAll() {
+  const seq = ++refineSeq;
+  const names = [state.scheme, ...state.overlays.filter(n => n !== state.scheme)];
+  const results = await Promise.all(names.map(async name => {
+    try {
+      const r = await api("/api/refine", {scheme: name, params: paramsFor(name), points: state.points,
+        levels: state.levels, closed: state.closed, curvature: name === state.scheme && state.comb});
+      return [name, {points: r.points, curvature: r.curvature || null}];
+    } catch (e) {
+      return [name, {points: [], curvature: null, error: e.message}];
+    }
+  }));
+  if (seq !== refineSeq) return;
+  curves = Object.fromEntries(results);
+  const main = curves[state.scheme];
+  setStatus(main.error ? main.error : `${main.points.length} refined points`, !!main.error && state.points.length > 0);
+  draw();
+}
+
+function setStatus(text, isError) {
+  const el = $("status");
+  el.textContent = state.points.length ? text : "click on the canvas to add control points";
+  el.classList.toggle("error", !!isError);
+}
+
+// ---------------------------------------------------------------- drawing
+function toCanvas(p) { return [p[0], H - p[1]]; }
+
+function pathOf(pts, closed) {
+  ctx.beginPath();
+  pts.forEach((p, i) => { const [x, y] = toCanvas(p); i ? ctx.lineTo(x, y) : ctx.moveTo(x, y); });
+  if (closed && pts.length > 2) ctx.closePath();
+}
+
+function combSegments(pts, curv) {
+  // Teeth point away from the centre of curvature; lengths scaled to the largest |k|.
+  const n = pts.length, segs = [];
+  let kmax = 0;
+  for (const k of curv) if (k !== null && Math.abs(k) > kmax) kmax = Math.abs(k);
+  if (!kmax) return segs;
+  const len = 60 * state.combScale / kmax;
+  for (let i = 0; i < n; i++) {
+    const k = curv[i];
+    if (k === null) continue;
+    const a = pts[(i - 1 + n) % n], b = pts[(i + 1) % n];
+    let tx = b[0] - a[0], ty = b[1] - a[1];
+    const t = Math.hypot(tx, ty);
+    if (!t) continue;
+    const nx = -ty / t, ny = tx / t;    // left normal: towards the centre where k > 0
+    segs.push([pts[i], [pts[i][0] - len * k * nx, pts[i][1] - len * k * ny]]);
+  }
+  return segs;
+}
+
+function draw() {
+  const dpr = window.devicePixelRatio || 1;
+  if (canvas.width !== W * dpr) { canvas.width = W * dpr; canvas.height = H * dpr; }
+  ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+  ctx.fillStyle = "#fff";
+  ctx.fillRect(0, 0, W, H);
+  ctx.strokeStyle = "#eef0f3"; ctx.lineWidth = 1;
+  for (let x = 50; x < W; x += 50) { ctx.beginPath(); ctx.moveTo(x, 0); ctx.lineTo(x, H); ctx.stroke(); }
+  for (let y = 50; y < H; y += 50) { ctx.beginPath(); ctx.moveTo(0, y); ctx.lineTo(W, y); ctx.stroke(); }
+
+  const main = curves[state.scheme];
+  state.overlays.filter(n => n !== state.scheme).forEach(name => {
+    const c = curves[name];
+    if (!c || !c.points.length) return;
+    ctx.strokeStyle = colorOf(name); ctx.lineWidth = 1.5; ctx.setLineDash([6, 4]);
+    pathOf(c.points, state.closed); ctx.stroke();
+  });
+  ctx.setLineDash([]);
+  if (main && state.comb && main.curvature) {
+    const segs = combSegments(main.points, main.curvature);
+    ctx.strokeStyle = "rgba(31,95,191,0.35)"; ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (const [p, q] of segs) { const a = toCanvas(p), b = toCanvas(q); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); }
+    ctx.stroke();
+    ctx.strokeStyle = "rgba(31,95,191,0.8)";
+    pathOf(segs.map(s => s[1]), state.closed); ctx.stroke();
+  }
+  if (main && main.points.length) {
+    ctx.strokeStyle = "#1f5fbf"; ctx.lineWidth = 2.5;
+    pathOf(main.points, state.closed); ctx.stroke();
+  }
+  if (state.polygon && state.points.length) {
+    ctx.strokeStyle = "#9aa3b2"; ctx.lineWidth = 1; ctx.setLineDash([3, 3]);
+    pathOf(state.points, state.closed); ctx.stroke(); ctx.setLineDash([]);
+  }
+  state.points.forEach((p, i) => {
+    const [x, y] = toCanvas(p);
+    ctx.beginPath(); ctx.arc(x, y, i === selected ? 6.5 : 5, 0, 2 * Math.PI);
+    ctx.fillStyle = i === selected ? "#d9480f" : "#1d2330"; ctx.fill();
+  });
+  redraws++;
+  canvas.dataset.controlCount = String(state.points.length);
+  canvas.dataset.curveCount = String(main ? main.points.length : 0);
+  canvas.dataset.scheme = state.scheme;
+  canvas.dataset.redraws = String(redraws);
+  drawLegend();
+}
+
+function colorOf(name) {
+  const i = state.overlays.indexOf(name);
+  return PALETTE[(i < 0 ? 0 : i) % PALETTE.length];
+}
+
+function drawLegend() {
+  const el = $("legend");
+  el.replaceChildren();
+  const items = [[state.scheme + describeParams(), "#1f5fbf"]];
+  state.overlays.filter(n => n !== state.scheme).forEach(n => {
+    const c = curves[n];
+    items.push([n + (c && c.error ? ` (${c.error})` : ""), colorOf(n)]);
+  });
+  for (const [label, color] of items) {
+    const span = document.createElement("span");
+    const sw = document.createElement("span");
+    sw.className = "swatch"; sw.style.background = color;
+    span.append(sw, label);
+    el.append(span);
+  }
+}
+
+function describeParams() {
+  const p = paramsFor(state.scheme), keys = Object.keys(p);
+  return keys.length ? " (" + keys.map(k => `${k}=${p[k]}`).join(", ") + ")" : "";
+}
+
+// ---------------------------------------------------------------- analysis panel
+function requestAnalysis(delay = 250) {
+  clearTimeout(analyzeTimer);
+  $("analysis").dataset.state = "loading";
+  analyzeTimer = setTimeout(runAnalysis, delay);
+}
+
+async function runAnalysis() {
+  const seq = ++analyzeSeq, panel = $("analysis");
+  const body = {scheme: state.scheme, params: paramsFor(state.scheme), closed: state.closed};
+  if (state.points.length) body.points = state.points;
+  try {
+    const r = await api("/api/analyze", body);
+    if (seq !== analyzeSeq) return;
+    renderAnalysis(r);
+    panel.dataset.state = r.analysis ? "ok" : "unavailable";
+  } catch (e) {
+    if (seq !== analyzeSeq) return;
+    renderMessage($("analysis-summary"), e.message, "error");
+    $("shape").replaceChildren();
+    $("analysis-raw").textContent = "";
+    panel.dataset.state = "error";
+  }
+  panel.dataset.scheme = state.scheme;
+}
+
+function renderMessage(el, text, cls) {
+  const p = document.createElement("p");
+  p.className = cls; p.textContent = text;
+  el.replaceChildren(p);
+}
+
+function fmt(v) {
+  if (v === null || v === undefined) return "—";
+  if (typeof v === "boolean") return v ? "yes" : "no";
+  if (Array.isArray(v)) return "[" + v.map(fmt).join(", ") + "]";
+  if (typeof v === "object") return Object.entries(v).map(([k, x]) => `${k}: ${fmt(x)}`).join("; ");
+  return String(v);
+}
+
+const SUMMARY = [                   // label, analysis key
+  ["proven smoothness", "continuity"], ["proof", "proof"], ["reproduction degree", "reproduction_degree"],
+  ["generation degree", "generation_degree"], ["support", "support"], ["symmetric", "symmetric"],
+  ["interpolating", "interpolating"], ["sum rules", "sum_rules"],
+];
+
+function continuityText(c) {
+  if (typeof c === "number") return c < 0 ? "not proven continuous" : `C^${c}`;
+  if (c && typeof c === "object") {
+    for (const key of ["proven", "k", "order", "smoothness"]) {
+      if (typeof c[key] === "number") return (c[key] < 0 ? "not proven continuous" : `C^${c[key]}`);
+    }
+  }
+  return fmt(c);
+}
+
+function renderAnalysis(r) {
+  const dl = $("analysis-summary");
+  dl.replaceChildren();
+  const a = r.analysis;
+  if (!a) {
+    renderMessage(dl, (r.unavailable || []).find(s => s.startsWith("analysis")) || "analysis unavailable", "unavailable");
+  } else {
+    const row = (label, text, key) => {
+      const dt = document.createElement("dt"), dd = document.createElement("dd");
+      dt.textContent = label; dd.textContent = text;
+      if (key) dd.dataset.key = key;
+      dl.append(dt, dd);
+    };
+    for (const [label, key] of SUMMARY) {
+      if (!(key in a)) continue;
+      row(label, key === "continuity" ? continuityText(a[key]) : fmt(a[key]), key);
+    }
+  }
+  $("analysis-raw").textContent = a ? JSON.stringify(a, null, 1) : "";
+  renderShape(r.shape, r.unavailable || []);
+}
+
+function renderShape(s, unavailable) {
+  const el = $("shape");
+  el.replaceChildren();
+  const why = unavailable.find(u => u.startsWith("shape"));
+  if (why) { renderMessage(el, why, "unavailable"); return; }
+  if (!s) { renderMessage(el, "add control points to check them", "unavailable"); return; }
+  const add = (text, cls) => { const p = document.createElement("p"); p.textContent = text; if (cls) p.className = cls; el.append(p); };
+  for (const kind of ["monotone", "convex"]) {
+    const c = s[kind];
+    if (c === undefined) continue;
+    if (c === null) { add(`${kind}: too few points`, "unavailable"); continue; }
+    add(`${c.theorem}: ${c.reason}`, c.holds ? "verdict-ok" : (c.applicable ? "verdict-bad" : "unavailable"));
+    if (c.refined) {
+      const v = c.refined;
+      add(`refined ${v.levels.length - 1} levels with ${v.scheme}: ` +
+          (v.preserved ? `${v.shape} at every level` : `shape lost (${v.failure})`),
+          v.preserved ? "verdict-ok" : "verdict-bad");
+    }
+  }
+  if (s.note) add(s.note, "small");
+  el.dataset.monotone = s.monotone ? String(s.monotone.holds) : "";
+}
+
+// ---------------------------------------------------------------- controls
+function buildSchemePicker() {
+  const sel = $("scheme");
+  sel.replaceChildren();
+  for (const s of registry) {
+    const o = document.createElement("option");
+    o.value = s.name; o.textContent = s.name; o.title = s.summary;
+    sel.append(o);
+  }
+  sel.value = state.scheme;
+  const list = $("overlay-list");
+  list.replaceChildren();
+  for (const s of registry) {
+    if (s.name === "custom") continue;           // needs a mask; use it as the main scheme instead
+    const label = document.createElement("label"), box = document.createElement("input");
+    box.type = "checkbox"; box.value = s.name; box.checked = state.overlays.includes(s.name);
+    box.dataset.overlay = s.name;
+    box.addEventListener("change", () => {
+      state.overlays = [...list.querySelectorAll("input:checked")].map(b => b.value);
+      changed({analysis: false});
+    });
+    label.append(box, " " + s.name);
+    list.append(label);
+  }
+}
+
+function buildParams() {
+  const spec = specOf(state.scheme), box = $("params");
+  box.replaceChildren();
+  $("scheme-summary").textContent = spec ? `${spec.summary}${spec.reference ? " — " + spec.reference : ""}` : "";
+  if (!spec) return;
+  for (const c of spec.controls) {
+    const wrap = document.createElement("div"), label = document.createElement("label");
+    wrap.className = "param";
+    label.textContent = c.name; label.htmlFor = "param-" + c.name;
+    wrap.append(label);
+    const row = document.createElement("div");
+    row.className = "row";
+    const value = state.params[c.name] !== undefined ? state.params[c.name] : (c.default === "None" ? "" : c.default);
+    if (c.control === "checkbox") {
+      const box = document.createElement("input");
+      box.type = "checkbox"; box.id = "param-" + c.name; box.checked = value === true || value === "True" || value === "true";
+      box.addEventListener("change", () => { state.params[c.name] = box.checked; changed(); });
+      row.append(box);
+    } else {
+      const text = document.createElement("input");
+      text.type = "text"; text.value = value; text.id = "param-" + c.name; text.dataset.param = c.name;
+      text.title = "exact values allowed: 1/16, 0.3, pi/6";
+      if (c.control === "slider") {
+        const slider = document.createElement("input");
+        slider.type = "range"; slider.min = c.min; slider.max = c.max; slider.step = c.step;
+        slider.dataset.param = c.name; slider.id = "slider-" + c.name;
+        const num = Number(evalSimple(value));
+        slider.value = Number.isFinite(num) ? num : c.min;
+        slider.addEventListener("input", () => {
+          // Send the slider's decimal text, so the server keeps it as an exact rational.
+          text.value = decimalText(slider.value, c.step);
+          state.params[c.name] = text.value; changed();
+        });
+        text.addEventListener("change", () => {
+          state.params[c.name] = text.value.trim();
+          const v = Number(evalSimple(text.value));
+          if (Number.isFinite(v)) slider.value = v;
+          changed();
+        });
+        row.append(slider, text);
+      } else {
+        text.addEventListener("change", () => { state.params[c.name] = text.value.trim(); changed(); });
+        row.append(text);
+      }
+    }
+    wrap.append(row);
+    if (c.doc) { const d = document.createElement("div"); d.className = "doc"; d.textContent = c.doc; wrap.append(d); }
+    box.append(wrap);
+  }
+}
+
+function decimalText(v, step) {
+  const digits = (String(step).split(".")[1] || "").length;
+  return String(Number(Number(v).toFixed(digits)));
+}
+
+function evalSimple(text) {
+  // Only to position a slider next to what the user typed; the server parses the real value.
+  const t = String(text).trim(), m = t.match(/^([-+]?[\d.]+)\s*\/\s*([-+]?[\d.]+)$/);
+  if (m) return Number(m[1]) / Number(m[2]);
+  const pi = t.match(/^([-+]?[\d.]*)\s*\*?\s*pi\s*(?:\/\s*([\d.]+))?$/);
+  if (pi) return (pi[1] === "" || pi[1] === "+" ? 1 : pi[1] === "-" ? -1 : Number(pi[1])) * Math.PI / (pi[2] ? Number(pi[2]) : 1);
+  return Number(t);
+}
+
+function syncControls() {
+  $("scheme").value = state.scheme;
+  $("levels").value = state.levels; $("levels-value").textContent = state.levels;
+  $("closed").checked = state.closed; $("show-polygon").checked = state.polygon;
+  $("show-comb").checked = state.comb; $("comb-scale").value = state.combScale;
+}
+
+function changed({analysis = true, refine = true} = {}) {
+  writeHash();
+  if (refine) requestRefine(); else draw();
+  if (analysis) requestAnalysis();
+}
+
+// ---------------------------------------------------------------- shareable URL
+function writeHash() {
+  const q = new URLSearchParams();
+  q.set("scheme", state.scheme);
+  for (const [k, v] of Object.entries(paramsFor(state.scheme))) q.set("p." + k, String(v));
+  q.set("levels", state.levels);
+  q.set("closed", state.closed ? 1 : 0);
+  q.set("polygon", state.polygon ? 1 : 0);
+  q.set("comb", state.comb ? 1 : 0);
+  if (state.combScale !== 1) q.set("combscale", state.combScale);
+  if (state.overlays.length) q.set("overlay", state.overlays.join(","));
+  q.set("pts", state.points.map(p => p.map(c => +c.toFixed(2)).join(",")).join(";"));
+  const url = location.pathname + "#" + q.toString();
+  history.replaceState(null, "", url);
+  $("share-url").value = location.href;
+}
+
+function readHash() {
+  if (location.hash.length < 2) return;
+  const q = new URLSearchParams(location.hash.slice(1));
+  if (q.has("scheme")) state.scheme = q.get("scheme");
+  state.params = {};
+  for (const [k, v] of q) if (k.startsWith("p.")) state.params[k.slice(2)] = v === "true" ? true : v === "false" ? false : v;
+  const lv = parseInt(q.get("levels"), 10);
+  if (Number.isInteger(lv) && lv >= 0 && lv <= 8) state.levels = lv;
+  if (q.has("closed")) state.closed = q.get("closed") === "1";
+  if (q.has("polygon")) state.polygon = q.get("polygon") === "1";
+  if (q.has("comb")) state.comb = q.get("comb") === "1";
+  const cs = Number(q.get("combscale"));
+  if (q.has("combscale") && cs > 0) state.combScale = cs;
+  if (q.has("overlay")) state.overlays = q.get("overlay").split(",").filter(Boolean);
+  if (q.has("pts")) {
+    const pts = q.get("pts") === "" ? [] : q.get("pts").split(";").map(s => s.split(",").map(Number));
+    if (pts.every(p => p.length === 2 && p.every(Number.isFinite))) state.points = pts;
+  }
+}
+
+// ---------------------------------------------------------------- export
+function download(name, blob) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob); a.download = name;
+  document.body.append(a); a.click(); a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+function mainPoints() { const m = curves[state.scheme]; return m ? m.points : []; }
+
+function exportCSV() {
+  // One "x,y" row per refined point: the format `subdiv refine` reads.
+  const rows = mainPoints().map(p => p.join(","));
+  download(`${state.scheme}-curve.csv`, new Blob(["x,y\n" + rows.join("\n") + "\n"], {type: "text/csv"}));
+}
+
+function exportJSON() {
+  const doc = {points: mainPoints(), closed: state.closed, scheme: state.scheme, params: paramsFor(state.scheme),
+               levels: state.levels, control_points: state.points};
+  download(`${state.scheme}-curve.json`, new Blob([JSON.stringify(doc, null, 1) + "\n"], {type: "application/json"}));
+}
+
+function svgText() {
+  const poly = (pts, closed, attrs) => {
+    const d = pts.map(p => { const [x, y] = toCanvas(p); return `${+x.toFixed(3)},${+y.toFixed(3)}`; }).join(" ");
+    return `<${closed ? "polygon" : "polyline"} points="${d}" fill="none" ${attrs}/>`;
+  };
+  const parts = [`<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${H}" viewBox="0 0 ${W} ${H}">`,
+                 `<rect width="${W}" height="${H}" fill="#fff"/>`];
+  state.overlays.filter(n => n !== state.scheme).forEach(n => {
+    const c = curves[n];
+    if (c && c.points.length) parts.push(poly(c.points, state.closed, `stroke="${colorOf(n)}" stroke-width="1.5" stroke-dasharray="6 4"`));
+  });
+  if (mainPoints().length) parts.push(poly(mainPoints(), state.closed, `stroke="#1f5fbf" stroke-width="2.5"`));
+  if (state.polygon && state.points.length) {
+    parts.push(poly(state.points, state.closed, `stroke="#9aa3b2" stroke-width="1" stroke-dasharray="3 3"`));
+    for (const p of state.points) { const [x, y] = toCanvas(p); parts.push(`<circle cx="${x}" cy="${y}" r="5" fill="#1d2330"/>`); }
+  }
+  parts.push("</svg>");
+  return parts.join("\n") + "\n";
+}
+
+function exportSVG() { download(`${state.scheme}-curve.svg`, new Blob([svgText()], {type: "image/svg+xml"})); }
+function exportPNG() { canvas.toBlob(b => download(`${state.scheme}-curve.png`, b), "image/png"); }
+
+// ---------------------------------------------------------------- pointer input
+function worldAt(ev) {
+  const r = canvas.getBoundingClientRect();
+  const x = (ev.clientX - r.left) * W / r.width, y = (ev.clientY - r.top) * H / r.height;
+  return [Math.round(x * 100) / 100, Math.round((H - y) * 100) / 100];
+}
+
+function hitTest(p) {
+  let best = -1, bestD = HIT;
+  state.points.forEach((q, i) => { const d = Math.hypot(q[0] - p[0], q[1] - p[1]); if (d <= bestD) { best = i; bestD = d; } });
+  return best;
+}
+
+function nearestEdge(p) {
+  // Index after which to insert p: the polygon edge closest to it.
+  const n = state.points.length, m = state.closed ? n : n - 1;
+  let best = n - 1, bestD = Infinity;
+  for (let i = 0; i < m; i++) {
+    const a = state.points[i], b = state.points[(i + 1) % n];
+    const dx = b[0] - a[0], dy = b[1] - a[1], L = dx * dx + dy * dy;
+    const t = L ? Math.max(0, Math.min(1, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / L)) : 0;
+    const d = Math.hypot(a[0] + t * dx - p[0], a[1] + t * dy - p[1]);
+    if (d < bestD) { bestD = d; best = i; }
+  }
+  return best;
+}
+
+function deletePoint(i) {
+  if (i < 0) return;
+  state.points.splice(i, 1);
+  selected = -1;
+  changed();
+}
+
+canvas.addEventListener("pointerdown", ev => {
+  if (ev.button !== 0) return;
+  canvas.focus();
+  const p = worldAt(ev);
+  let i = hitTest(p);
+  if (i < 0) {
+    if (ev.shiftKey && state.points.length >= 2) { i = nearestEdge(p) + 1; state.points.splice(i, 0, p); }
+    else { state.points.push(p); i = state.points.length - 1; }
+    changed({analysis: true});
+  }
+  selected = dragging = i;
+  canvas.setPointerCapture(ev.pointerId);
+  draw();
+});
+
+canvas.addEventListener("pointermove", ev => {
+  if (dragging < 0) return;
+  state.points[dragging] = worldAt(ev);
+  requestRefine();
+  draw();
+});
+
+canvas.addEventListener("pointerup", () => {
+  if (dragging < 0) return;
+  dragging = -1;
+  changed();
+});
+
+canvas.addEventListener("dblclick", ev => deletePoint(hitTest(worldAt(ev))));
+canvas.addEventListener("contextmenu", ev => {
+  const i = hitTest(worldAt(ev));
+  if (i >= 0) { ev.preventDefault(); deletePoint(i); }
+});
+canvas.addEventListener("keydown", ev => {
+  if ((ev.key === "Delete" || ev.key === "Backspace") && selected >= 0) { ev.preventDefault(); deletePoint(selected); }
+});
+
+// ---------------------------------------------------------------- wiring
+function wire() {
+  $("scheme").addEventListener("change", () => {
+    state.scheme = $("scheme").value; state.params = {};
+    buildParams(); changed();
+  });
+  $("levels").addEventListener("input", () => {
+    state.levels = Number($("levels").value); $("levels-value").textContent = state.levels; changed({analysis: false});
+  });
+  $("closed").addEventListener("change", () => { state.closed = $("closed").checked; changed(); });
+  $("show-polygon").addEventListener("change", () => { state.polygon = $("show-polygon").checked; changed({analysis: false, refine: false}); });
+  $("show-comb").addEventListener("change", () => { state.comb = $("show-comb").checked; changed({analysis: false}); });
+  $("comb-scale").addEventListener("input", () => { state.combScale = Number($("comb-scale").value); changed({analysis: false, refine: false}); });
+  $("clear").addEventListener("click", () => { state.points = []; selected = -1; changed(); });
+  $("export-csv").addEventListener("click", exportCSV);
+  $("export-json").addEventListener("click", exportJSON);
+  $("export-svg").addEventListener("click", exportSVG);
+  $("export-png").addEventListener("click", exportPNG);
+  $("copy-link").addEventListener("click", async () => {
+    writeHash();
+    const input = $("share-url");
+    try { await navigator.clipboard.writeText(location.href); setStatus("link copied"); }
+    catch (e) { input.select(); setStatus("select the link below and copy it"); }
+  });
+  window.addEventListener("hashchange", () => { readHash(); syncControls(); buildParams(); changed(); });
+}
+
+async function init() {
+  try {
+    registry = (await api("/api/schemes")).schemes;
+  } catch (e) {
+    setStatus("cannot load the scheme registry: " + e.message, true);
+    return;
+  }
+  readHash();
+  if (!specOf(state.scheme)) { setStatus(`unknown scheme ${state.scheme} in the link; showing tan`, true); state.scheme = "tan"; state.params = {}; }
+  state.overlays = state.overlays.filter(specOf);
+  buildSchemePicker(); buildParams(); syncControls(); wire();
+  changed();
+  document.body.dataset.ready = "1";
+}
+
+// For tests and the console: the page's state, read-only by convention.
+window.subdivPlayground = {state, curves: () => curves, svgText};
+init();

@@ -1,0 +1,242 @@
+"""The analysis report: everything the exact analysis proves about one scheme.
+
+:func:`analyze` gathers the pieces (sum rules, the Theorem-3 proof per order,
+generation/reproduction, support, symmetry, limit stencils, Hoelder bounds)
+into a :class:`Report` whose :meth:`Report.to_dict` is JSON-safe, exact
+numbers written as strings such as ``"3/4"``.  Reports of stationary masks
+are cached by mask, so the web playground can call :func:`analyze` freely.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from functools import lru_cache
+
+from ..errors import MaskError, ParameterError
+from ..mask import Mask
+from .laurent import Laurent
+from .smoothness import DEFAULT_MAX_L, prove_continuity
+
+__all__ = ["Report", "analyze", "analyze_mask", "STATIONARY_LIMITS"]
+
+STATIONARY_LIMITS = {"siddiqi-younis": "siddiqi-ahmad"}
+"""Known stationary limits of non-stationary registry schemes (SPEC section 2)."""
+
+_MAX_LEVELS = 16
+
+
+def _s(x):
+    if x is None:
+        return None
+    if isinstance(x, Fraction):
+        return str(x)
+    return x
+
+
+@dataclass
+class Report:
+    """Result of :func:`analyze`; see :meth:`to_dict` for the fields."""
+
+    name: str
+    params: dict
+    mask: Mask
+    data: dict
+    levels: list = field(default_factory=list)
+    asymptotic: dict | None = None
+
+    def __getitem__(self, key):
+        return self.data[key]
+
+    @property
+    def continuity(self) -> int:
+        return self.data["continuity"]
+
+    def to_dict(self) -> dict:
+        d = {"scheme": self.name, "params": {k: str(v) for k, v in self.params.items()},
+             "mask": self.mask.to_json(), **self.data}
+        if self.levels:
+            d["levels"] = self.levels
+        if self.asymptotic is not None:
+            d["asymptotic_equivalence"] = self.asymptotic
+        return d
+
+    def to_markdown(self) -> str:
+        d = self.data
+        args = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        lines = [f"## Analysis of `{self.name}`" + (f" ({args})" if args else ""), ""]
+        cont = d["continuity"]
+        verdict = {True: "converges (proven)", False: "does not converge", None: "convergence not proven"}
+        lines += ["| property | value |", "|---|---|",
+                  f"| sum rules | {'yes' if d['sum_rules'] else 'no'} (even {d['rule_sums'][0]}, odd {d['rule_sums'][1]}) |",
+                  f"| convergence | {verdict[d['converges']]} |",
+                  f"| proven continuity | {'C^' + str(cont) if cont >= 0 else 'none'} |",
+                  f"| generation degree | {d['generation_degree']} |",
+                  f"| reproduction degree | {d['reproduction_degree']} (tau = {d['tau']}) |",
+                  f"| support | [{d['support'][0]}, {d['support'][1]}] |",
+                  f"| symmetric / interpolating | {d['symmetric']} / {d['interpolating']} |",
+                  f"| parametrisation | {d['parametrisation']} |"]
+        h = d.get("holder") or {}
+        if h.get("lower") is not None:
+            lines.append(f"| Hoelder exponent (float bounds) | {h['lower']:.6f} <= alpha <= {h['upper']:.6f} |")
+        lines += ["", "### Smoothness proof (seed 000, Theorem 3)", "",
+                  "| C^n | mask of S_(n+1) | L | norm of (S_(n+1)/2)^L | result |", "|---|---|---|---|---|"]
+        for p in d["proof"]:
+            m = p["mask"]
+            mtxt = "-" if m is None else f"{' '.join(m['coefficients'])} @ {m['start']}"
+            lines.append(f"| C^{p['order']} | {mtxt} | {p['L'] if p['L'] else '-'} | "
+                         f"{p['norm'] if p['norm'] is not None else '-'} | "
+                         f"{'proven' if p['passed'] else p['reason']} |")
+        for n in d["notes"]:
+            lines += ["", f"- {n}"]
+        if self.asymptotic is not None:
+            a = self.asymptotic
+            lines += ["", f"Asymptotic equivalence (m = {a['m']}): observed rate {a['rate']:.6g}, "
+                          f"series {'summable' if a['summable'] else 'not summable'} ({a['note']})."]
+        return "\n".join(lines) + "\n"
+
+
+def _stencil_json(st):
+    return None if st is None else {str(r): str(w) for r, w in sorted(st.items())}
+
+
+@lru_cache(maxsize=1024)
+def _analyze_exact(mask: Mask, max_L: int) -> dict:
+    from .eigen import limit_stencils
+    from .holder import holder_bounds
+    from .reproduction import generation_degree, reproduction_degree, tau
+    from .support import is_interpolating, is_symmetric, support
+
+    a = Laurent.of_mask(mask)
+    even, odd = mask.rule_sums()
+    sum_rules = even == 1 and odd == 1
+    notes = []
+    if not mask.is_exact:
+        notes.append("float mask: analysed exactly as the given binary floating-point numbers")
+    c = Fraction(mask.start + mask.end, 2)
+    sup = support(a)
+    d = {"exact": mask.is_exact, "sum_rules": sum_rules, "rule_sums": [_s(Fraction(even)), _s(Fraction(odd))],
+         "symmetric": is_symmetric(a), "interpolating": is_interpolating(a),
+         "parametrisation": "primal" if c.denominator == 1 else "dual",
+         "centre": _s(c), "support": [_s(sup[0]), _s(sup[1])], "max_L": max_L}
+    if not sum_rules:
+        notes.append(f"sum rules fail (even sum {even}, odd sum {odd}); they are necessary for "
+                     "convergence (seed 000, Theorem 1), so the scheme does not converge")
+        d.update(converges=False, continuity=-1, proof=[], generation_degree=generation_degree(a),
+                 reproduction_degree=-1, tau=None, reproduction_degree_engine=-1, holder=None,
+                 limit_position=None, limit_tangent=None, notes=notes)
+        return d
+    cont, proofs = prove_continuity(a, max_L)
+    t = tau(a)
+    rep = reproduction_degree(a)
+    rep_engine = reproduction_degree(a, c)
+    if t != c:
+        notes.append(f"tau = a'(1)/2 = {t} differs from the mask centre {c}: the engine places outputs "
+                     f"at the centre, where polynomials of degree <= {rep_engine} are reproduced")
+    pos, tan = limit_stencils(a) if cont >= 0 else (None, None)
+    if cont < 1:
+        tan = None
+    d.update(converges=True if cont >= 0 else None, continuity=cont,
+             proof=[p.to_dict() for p in proofs], generation_degree=generation_degree(a),
+             reproduction_degree=rep, tau=_s(t), reproduction_degree_engine=rep_engine,
+             holder=holder_bounds(a) if cont >= 0 else None,
+             limit_position=_stencil_json(pos), limit_tangent=_stencil_json(tan), notes=notes)
+    if cont < 0 and proofs and proofs[0].mask is not None:
+        notes.append("the sufficient test did not prove convergence; this is not a proof of divergence")
+    return d
+
+
+def analyze_mask(mask: Mask, max_L: int = DEFAULT_MAX_L) -> dict:
+    """The report fields of one mask (a fresh copy of the cached dict)."""
+    import copy
+
+    return copy.deepcopy(_analyze_exact(mask, max_L))
+
+
+def _as_mask(obj) -> Mask:
+    if isinstance(obj, Mask):
+        return obj
+    if isinstance(obj, Laurent):
+        return Mask(obj.coeffs, obj.start)
+    if isinstance(obj, (list, tuple)):
+        if not obj:
+            raise MaskError("mask is empty (no coefficient given)")
+        return Mask(obj, -((len(obj) - 1) // 2))
+    raise MaskError(f"cannot analyse a {type(obj).__name__}: pass a Scheme, a Mask, a scheme name "
+                    f"or a sequence of coefficients")
+
+
+def analyze(scheme_or_mask, max_L: int = DEFAULT_MAX_L, levels: int = 4, limit_mask=None, **params) -> Report:
+    """Analyse a scheme exactly: convergence, C^k proof, reproduction, support, limit stencils.
+
+    Parameters
+    ----------
+    scheme_or_mask : Scheme, Mask, str or sequence
+        A scheme, a mask, a registry name (with ``**params``) or the
+        coefficients of a centred mask.
+    max_L : int
+        Largest L tried in ``||(S_{n+1}/2)^L||_inf < 1`` (seed 000, Theorem 3).
+    levels : int
+        Non-stationary schemes: number of levels reported one by one.
+    limit_mask : Mask, optional
+        Non-stationary schemes: the stationary mask for the asymptotic
+        equivalence estimate (default: the known limit, if any).
+
+    Returns
+    -------
+    Report
+
+    References
+    ----------
+    J. Tan, B. Wang, J. Shi (2017), Math. Comput. Appl. 22:22, Theorem 3;
+    N. Dyn, "Subdivision schemes in CAGD" (1992); C. Conti, K. Hormann (2011).
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> r = subdiv.analyze("bspline", degree=3)
+    >>> r["continuity"], r["generation_degree"], r["support"]
+    (2, 3, ['-2', '2'])
+    >>> subdiv.analyze([1, 1, 1])["sum_rules"]
+    False
+    """
+    from ..registry import scheme as make_scheme
+    from ..scheme import Scheme
+
+    if isinstance(max_L, bool) or not isinstance(max_L, int) or not 1 <= max_L <= 12:
+        raise ParameterError(f"max_L must be an integer between 1 and 12, got {max_L!r}")
+    if isinstance(scheme_or_mask, str):
+        scheme_or_mask = make_scheme(scheme_or_mask, **params)
+    elif params:
+        raise ParameterError("scheme parameters can only be given with a scheme name")
+    if not isinstance(scheme_or_mask, Scheme):
+        mask = _as_mask(scheme_or_mask)
+        return Report("custom", {}, mask, analyze_mask(mask, max_L))
+    s = scheme_or_mask
+    if s.stationary:
+        return Report(s.name, dict(s.params), s.mask(), analyze_mask(s.mask(), max_L))
+    if isinstance(levels, bool) or not isinstance(levels, int) or not 1 <= levels <= _MAX_LEVELS:
+        raise ParameterError(f"levels must be an integer between 1 and {_MAX_LEVELS}, got {levels!r}")
+    per_level = []
+    for k in range(levels):
+        d = analyze_mask(s.mask(k), max_L)
+        d["level"] = k
+        d["mask"] = s.mask(k).to_json()
+        per_level.append(d)
+    data = dict(per_level[0])
+    data["notes"] = list(data["notes"]) + [
+        "non-stationary scheme: the top-level fields describe the level-0 mask alone; "
+        "see 'levels' and 'asymptotic_equivalence'"]
+    asym = None
+    if limit_mask is None and s.name in STATIONARY_LIMITS:
+        limit_mask = make_scheme(STATIONARY_LIMITS[s.name]).mask()
+    if limit_mask is not None:
+        from .nonstationary import asymptotic_equivalence
+
+        limit_mask = _as_mask(limit_mask)
+        lim = analyze_mask(limit_mask, max_L)
+        m = max(lim["continuity"], 0)
+        asym = asymptotic_equivalence(s, limit_mask, m, levels=12)
+        asym["stationary_continuity"] = lim["continuity"]
+        asym["stationary_mask"] = limit_mask.to_json()
+    return Report(s.name, dict(s.params), s.mask(0), data, per_level, asym)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PointsError
+from ..limits import check_output_size
 from .grid import as_closed, as_grid
 
 __all__ = ["Mesh", "grid_mesh"]
@@ -102,6 +103,8 @@ def grid_mesh(grid, closed_u: bool = False, closed_v: bool = False, triangles: b
         if size < need:
             raise PointsError(f"a mesh needs at least {need} grid lines in the "
                               f"{'closed' if closed else 'open'} {letter} direction, got {size}")
+    # Per vertex: 3 coordinates, 3 normal components, ~4 int64 face indices.
+    check_output_size(n * m, 10, "mesh")
     V = np.ascontiguousarray(G.reshape(-1, 3))
     quads = _quads(n, m, closed_u, closed_v)
     normals = _vertex_normals(V, quads)

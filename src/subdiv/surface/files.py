@@ -1,0 +1,99 @@
+"""Grid files: JSON nested lists and ``.npy`` arrays in, grids or meshes out."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+from ..errors import FormatError, PointsError
+
+MAX_INPUT_BYTES = 512 * 1024 ** 2
+
+
+def _read_bytes(path: str) -> bytes:
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_INPUT_BYTES + 1)
+    except OSError as exc:
+        raise FormatError(f"cannot read {path!r}: {exc.strerror or exc}") from exc
+    if len(data) > MAX_INPUT_BYTES:
+        raise FormatError(f"{path}: input larger than {MAX_INPUT_BYTES // 1024 ** 2} MiB")
+    return data
+
+
+def read_grid(path: str) -> np.ndarray:
+    """A control grid from ``.json`` (a nested list, or ``{"grid": ...}``) or ``.npy``.
+
+    Raises :class:`FormatError` for unreadable files and :class:`PointsError`
+    (naming the row or point) for ragged or non-finite grids.
+    """
+    from .grid import as_grid
+
+    ext = os.path.splitext(path)[1].lower()
+    data = _read_bytes(path)
+    if ext == ".npy":
+        import io
+
+        try:
+            arr = np.load(io.BytesIO(data), allow_pickle=False)
+        except (ValueError, OSError, EOFError) as exc:
+            raise FormatError(f"{path}: not a readable .npy array ({exc})") from None
+        if not isinstance(arr, np.ndarray):
+            raise FormatError(f"{path}: expected one array, found an archive")
+        if arr.dtype.kind not in "fiu":
+            raise PointsError(f"{path}: grid must hold numbers, got dtype {arr.dtype}")
+    elif ext == ".json":
+        try:
+            arr = json.loads(data.decode("utf-8-sig"), parse_constant=float)
+        except UnicodeDecodeError as exc:
+            raise FormatError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+        except json.JSONDecodeError as exc:
+            raise FormatError(f"{path}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
+        except RecursionError:
+            raise FormatError(f"{path}: malformed JSON: nested too deeply") from None
+        if isinstance(arr, dict):
+            if "grid" not in arr:
+                raise FormatError(f"{path}: JSON object needs a 'grid' list")
+            arr = arr["grid"]
+        _check_json_numbers(arr, path)
+    else:
+        raise FormatError(f"cannot read grid {path!r}: unknown format (known: json, npy)")
+    try:
+        return as_grid(arr)
+    except PointsError as exc:
+        raise PointsError(f"{path}: {exc}") from None
+
+
+def _check_json_numbers(data, path: str) -> None:
+    # json gives ints of any size and bools; neither belongs in a float grid.
+    stack = [data]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, list):
+            stack.extend(x)
+        elif isinstance(x, bool) or not isinstance(x, (int, float)):
+            raise FormatError(f"{path}: grid holds a non-numeric value {x!r}")
+        elif isinstance(x, int) and abs(x) > 2 ** 1023:
+            raise PointsError(f"{path}: coordinate too large for float64")
+
+
+def write_output(path: str, ext: str, grid: np.ndarray, closed_u: bool, closed_v: bool,
+                 triangles: bool = False, comment: str = "") -> None:
+    """Write a refined grid as a mesh (``.obj/.stl/.glb``) or as a grid (``.json/.npy``), atomically."""
+    from ..io.atomic import write_text_atomic
+
+    if ext == ".json":
+        write_text_atomic(path, json.dumps(grid.tolist()) + "\n")
+    elif ext == ".npy":
+        import io
+
+        buf = io.BytesIO()
+        np.save(buf, grid)
+        write_text_atomic(path, buf.getvalue())
+    else:
+        from .export import write_mesh
+        from .mesh import grid_mesh
+
+        write_mesh(path, grid_mesh(grid, closed_u, closed_v, triangles), comment)

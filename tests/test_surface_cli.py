@@ -1,0 +1,91 @@
+"""``subdiv surface``: round trips through every output format and every bad-input path."""
+
+import json
+
+import numpy as np
+import pytest
+
+trimesh = pytest.importorskip("trimesh")
+
+
+def saddle_grid(n=5, m=6):
+    x, y = np.meshgrid(np.arange(n, dtype=float), np.arange(m, dtype=float), indexing="ij")
+    return np.stack([x, y, x * y - 2 * x + y], -1)
+
+
+def test_json_to_json_stays_on_the_bilinear_graph(cli, tmp_path):
+    src, out = tmp_path / "g.json", tmp_path / "r.json"
+    src.write_text(json.dumps(saddle_grid().tolist()))
+    r = cli("surface", "--scheme", "bspline", "--levels", "2", str(src), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    R = np.array(json.loads(out.read_text()))
+    assert R.shape == (17, 21, 3)
+    x, y = R[..., 0], R[..., 1]
+    assert np.abs(R[..., 2] - (x * y - 2 * x + y)).max() < 1e-12
+
+
+def test_npy_to_obj_with_two_schemes_and_a_cylinder(cli, tmp_path):
+    t = 2 * np.pi * np.arange(8) / 8
+    G = np.stack([np.repeat(np.cos(t)[:, None], 4, 1), np.repeat(np.sin(t)[:, None], 4, 1),
+                  np.repeat(np.arange(4.0)[None], 8, 0)], -1)
+    src, out = tmp_path / "c.npy", tmp_path / "c.obj"
+    np.save(src, G)
+    r = cli("surface", "--scheme", "dlg", "--param", "w=1/16", "--scheme-v", "chaikin", "--levels", "1",
+            "--closed-u", str(src), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    mesh = trimesh.load(str(out), force="mesh", process=False)
+    assert len(mesh.vertices) == 16 * 8  # u closed: 2n; v chaikin open reflect: 2m
+    z = np.asarray(mesh.vertices)[:, 2]
+    assert z.min() == 0 and z.max() == 3  # reflect pins the open ends
+    assert "'dlg'" in out.read_text().splitlines()[1]
+
+
+@pytest.mark.parametrize("ext", ["stl", "glb", "npy"])
+def test_other_outputs(cli, tmp_path, ext):
+    src, out = tmp_path / "g.json", tmp_path / f"r.{ext}"
+    src.write_text(json.dumps({"grid": saddle_grid().tolist()}))
+    r = cli("surface", "--scheme", "chaikin", "-n", "1", str(src), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    if ext == "npy":
+        assert np.load(out).shape == (10, 12, 3)
+    else:
+        assert len(trimesh.load(str(out), force="mesh").faces) == 2 * 9 * 11
+
+
+@pytest.mark.parametrize("content,args,msg", [
+    ("[[[0,0,0],[1,0,0]],[[0,1,0]]]", [], "g.json: grid is ragged: row 1 has 1 points, row 0 has 2"),
+    ("[[[0,0,0],[1,0,NaN]],[[0,1,0],[1,1,0]]]", [], "grid point [0][1] has a NaN or infinite coordinate"),
+    ("[[[0,0,0],[1,0,0]],[[0,1,0],[1,1,true]]]", [], "grid holds a non-numeric value True"),
+    ("[[[0,0,0],[1,0,0]],", [], "g.json: malformed JSON"),
+    ("{\"points\": []}", [], "JSON object needs a 'grid' list"),
+    (None, ["--closed-u"], "grid too small in the u direction: 3 rows but scheme 'siddiqi-ahmad'"),
+    (None, ["--closed-v", "--boundary-v", "trim"], "boundary_v='trim' applies to open directions only"),
+    (None, ["--levels", "30"], "over the cap"),
+    (None, ["--scheme-v", "nope"], "unknown scheme 'nope'"),
+])
+def test_bad_input_one_line_no_file(cli, tmp_path, content, args, msg):
+    src, out = tmp_path / "g.json", tmp_path / "r.obj"
+    src.write_text(content if content is not None else json.dumps(np.random.default_rng(0).normal(size=(3, 6, 3)).tolist()))
+    levels = [] if "--levels" in args else ["--levels", "1"]
+    r = cli("surface", "--scheme", "siddiqi-ahmad", *levels, *args, str(src), "-o", str(out))
+    assert r.returncode == 1
+    assert msg in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]
+
+
+def test_bad_files(cli, tmp_path):
+    bad = tmp_path / "g.npy"
+    bad.write_bytes(b"not numpy")
+    r = cli("surface", "--scheme", "dlg", "-n", "1", str(bad), "-o", str(tmp_path / "r.obj"))
+    assert r.returncode == 1 and "g.npy: not a readable .npy array" in r.stderr
+    r = cli("surface", "--scheme", "dlg", "-n", "1", str(tmp_path / "missing.json"), "-o", str(tmp_path / "r.obj"))
+    assert r.returncode == 1 and "cannot read" in r.stderr and "missing.json" in r.stderr
+    src = tmp_path / "g.csv"
+    src.write_text("0,0\n")
+    r = cli("surface", "--scheme", "dlg", "-n", "1", str(src), "-o", str(tmp_path / "r.obj"))
+    assert r.returncode == 1 and "unknown format (known: json, npy)" in r.stderr
+    good = tmp_path / "ok.json"
+    good.write_text(json.dumps(saddle_grid().tolist()))
+    r = cli("surface", "--scheme", "dlg", "-n", "1", str(good), "-o", str(tmp_path / "r.ply"))
+    assert r.returncode == 1 and "unknown output format (known: obj, stl, glb, json, npy)" in r.stderr
+    assert not (tmp_path / "r.ply").exists()

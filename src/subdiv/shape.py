@@ -129,38 +129,58 @@ class ShapeCheck:
                 "ratio_bound_text": self.ratio_bound_text, "worst_index": self.worst_index}
 
 
-def _exact(v) -> Fraction:
+def _number(v, where: str) -> Fraction:
+    if isinstance(v, (bool, np.bool_)) or isinstance(v, (str, bytes)):
+        raise PointsError(f"{where} is not a number: {v!r}")
     if isinstance(v, Fraction):
         return v
-    if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+    if isinstance(v, (int, np.integer)):
         return Fraction(int(v))
-    return Fraction(float(v))  # the exact binary value of the float
+    try:
+        fv = float(v)
+    except (TypeError, ValueError):
+        raise PointsError(f"{where} is not a number: {v!r}") from None
+    if not math.isfinite(fv):
+        raise PointsError(f"{where} has a NaN or infinite value")
+    return Fraction(fv)  # the exact binary value of the float
+
+
+def _is_exact(v) -> bool:
+    return isinstance(v, (int, Fraction, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
+def _sequence(obj, what: str) -> list:
+    if isinstance(obj, (str, bytes)):
+        raise PointsError(f"{what} must be an array of numbers, not a string")
+    try:
+        return list(obj)
+    except TypeError:
+        raise PointsError(f"{what} must be an array of numbers, got {type(obj).__name__}") from None
 
 
 def _data(x, f, need: int) -> tuple:
-    """Exact ``(x, f)`` lists from ``x, f`` sequences or an ``(n, 2)`` array ``x``, and whether x was exact."""
+    """Exact ``(x, f)`` lists from ``x, f`` sequences or ``(n, 2)`` points ``x``, and whether x was exact."""
     if f is None:
-        arr, _ = as_points(x)  # shape / NaN / type errors with the engine's messages
-        if arr.shape[1] != 2:
-            raise PointsError(f"functional data must be points (x_i, f_i) of shape (n, 2), got shape {arr.shape}")
-        raw = x if not isinstance(x, np.ndarray) or x.dtype.kind in "iu" else arr
-        xs = [_exact(p[0]) for p in raw]
-        fs = [_exact(p[1]) for p in raw]
-        xraw = [p[0] for p in raw]
+        rows = _sequence(x, "points")
+        xraw, fraw = [], []
+        for i, row in enumerate(rows):
+            row = _sequence(row, f"point {i}")
+            if len(row) != 2:
+                shape = np.shape(x) if np.ndim(x) == 2 else f"point {i} with {len(row)} coordinates"
+                raise PointsError(f"functional data must be points (x_i, f_i) of shape (n, 2), got shape {shape}")
+            xraw.append(row[0])
+            fraw.append(row[1])
+        xs = [_number(v, f"point {i}") for i, v in enumerate(xraw)]
+        fs = [_number(v, f"point {i}") for i, v in enumerate(fraw)]
     else:
-        ax, _ = as_points(x)
-        af, _ = as_points(f)
-        if ax.shape[1] != 1 or af.shape[1] != 1:
-            raise PointsError("x and f must be 1-D sequences of numbers")
-        if len(ax) != len(af):
-            raise PointsError(f"x and f have different lengths ({len(ax)} and {len(af)})")
-        xraw = x if not isinstance(x, np.ndarray) or x.dtype.kind in "iu" else ax[:, 0]
-        xs = [_exact(v) for v in xraw]
-        fs = [_exact(v) for v in (f if not isinstance(f, np.ndarray) or f.dtype.kind in "iu" else af[:, 0])]
+        xraw, fraw = _sequence(x, "x"), _sequence(f, "f")
+        if len(xraw) != len(fraw):
+            raise PointsError(f"x and f have different lengths ({len(xraw)} and {len(fraw)})")
+        xs = [_number(v, f"x_{i}") for i, v in enumerate(xraw)]
+        fs = [_number(v, f"f_{i}") for i, v in enumerate(fraw)]
     if len(xs) < need:
         raise PointsError(f"need at least {need} data points (x_i, f_i) for this check, got {len(xs)}")
-    exact_x = all(isinstance(v, (int, Fraction, np.integer)) and not isinstance(v, bool) for v in xraw)
-    return xs, fs, exact_x
+    return xs, fs, all(_is_exact(v) for v in xraw)
 
 
 def _max_ratio(values) -> tuple:

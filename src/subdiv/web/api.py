@@ -213,8 +213,6 @@ def refine(req) -> dict:
     >>> refine({"scheme": "chaikin", "points": [[0, 0], [4, 0], [4, 4], [0, 4]], "levels": 1})["points"][:2]
     [[0.0, 1.0], [1.0, 0.0]]
     """
-    import numpy as np
-
     from ..engine import output_count
 
     _object(req, ("scheme", "params", "points", "levels", "closed", "boundary", "curvature"),
@@ -231,9 +229,7 @@ def refine(req) -> dict:
     if count > MAX_OUTPUT_POINTS:
         raise ResourceLimitError(f"the refined curve would have {count:,} points, over the playground's cap "
                                  f"of {MAX_OUTPUT_POINTS:,}; use fewer levels or points")
-    out = s.refine(P, levels, closed=closed, boundary=boundary)
-    if not np.isfinite(out).all():
-        raise PointsError("the refined points are not finite (overflow); use smaller coordinates or parameters")
+    out = s.refine(P, levels, closed=closed, boundary=boundary)  # the engine refuses overflow itself
     resp = {"points": out.tolist(), "count": len(out), "scheme": s.name, "params": _param_text(s.params)}
     if want_curvature:
         if out.shape[1] != 2:
@@ -301,7 +297,10 @@ def _shape_of(s, P, closed: bool) -> tuple:
         c = check(P)
         out[kind] = c.to_dict()
         if c.applicable:
-            out[kind]["refined"] = verify(P, s, levels=_VERIFY_LEVELS).to_dict()
+            try:
+                out[kind]["refined"] = verify(P, s, levels=_VERIFY_LEVELS).to_dict()
+            except PointsError as exc:  # e.g. too few points for the scheme's stencil
+                out[kind]["refined"] = {"error": str(exc)}
     if not _is_scheme5(s):
         out["note"] = (f"Theorems 5 and 6 are sufficient conditions for scheme (5) (tan4); for {s.name!r} "
                        f"only the refinement check applies")

@@ -269,7 +269,8 @@ function renderShape(s, unavailable) {
     if (c === undefined) continue;
     if (c === null) { add(`${kind}: too few points`, "unavailable"); continue; }
     add(`${c.theorem}: ${c.reason}`, c.holds ? "verdict-ok" : (c.applicable ? "verdict-bad" : "unavailable"));
-    if (c.refined) {
+    if (c.refined && c.refined.error) add(`no refinement check: ${c.refined.error}`, "unavailable");
+    else if (c.refined) {
       const v = c.refined;
       add(`refined ${v.levels.length - 1} levels with ${v.scheme}: ` +
           (v.preserved ? `${v.shape} at every level` : `shape lost (${v.failure})`),

@@ -101,7 +101,7 @@ register(SchemeSpec(
     build=siddiqi_younis,
     params=(Param("alpha", "number", math.pi / 6,
                   "trigonometric parameter (knot spacing at level 0), 0 <= alpha < 1.2583; "
-                  "a regular N-gon becomes a circle for alpha = 2*pi/N (see subdiv.conics)"),
+                  "a regular N-gon becomes a circle for alpha = pi/N (see subdiv.conics)"),
             Param("normalize", "bool", True,
                   "divide each level's weights by their sum (false: the paper's raw weights, "
                   "not affine invariant, alpha < pi/4)")),

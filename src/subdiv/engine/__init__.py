@@ -1,26 +1,30 @@
 """The refinement engine: applies a scheme's masks to control points.
 
 Public entry points validate their input once (points, levels, boundary,
-output size) and hand trusted arrays to a kernel.  :mod:`.reference` is the
-plain numpy kernel and the oracle of the tests.
+output size) and hand trusted arrays to a kernel.  :mod:`.fast` (fused
+polyphase tables run by the compiled kernel ``_kernel``) does the work;
+:mod:`.reference` is the plain numpy kernel, the oracle of the tests and the
+fallback when the extension is missing (with a warning).
 """
 
 from __future__ import annotations
 
+import weakref
 from functools import lru_cache
 
 import numpy as np
 
 from ..errors import PointsError
 from ..limits import check_output_size
+from . import fast, reference
 from .plan import BOUNDARIES, Step, reflect_schedule
-from . import reference
 from .validate import as_levels, as_points
 
-__all__ = ["refine", "refine_many", "output_count", "min_points", "BOUNDARIES", "Step"]
+__all__ = ["refine", "refine_many", "output_count", "min_points", "BOUNDARIES", "Step", "backend"]
 
 DEFAULT_BOUNDARY = "reflect"
 _MIN_CLOSED = 3
+backend = fast.backend
 
 
 @lru_cache(maxsize=512)
@@ -59,18 +63,83 @@ def _counts(n: int, steps, mode: str) -> list:
     return counts
 
 
+class _Setting:
+    """Everything about (scheme, levels, first_level) that does not depend on the points.
+
+    Cached per scheme object so that a repeated call costs a dictionary
+    look-up, not a pass over the masks (hashing exact masks is slow).
+    """
+
+    def __init__(self, scheme, levels: int, first_level: int):
+        self.scheme_name = getattr(scheme, "name", repr(scheme))
+        self.levels = levels
+        self.steps = steps_for(scheme, levels, first_level)
+        self._need, self._line, self._plans = {}, {}, {}
+
+    def need(self, mode: str) -> int:
+        n = self._need.get(mode)
+        if n is None:
+            if not self.levels:
+                n = 1
+            elif mode == "closed":
+                n = max([_MIN_CLOSED] + [max(len(s.even), len(s.odd)) for s in self.steps])
+            elif mode == "reflect":
+                n = 2
+            else:
+                n = 2
+                while min(_counts(n, self.steps, mode)) < 2:
+                    n += 1
+            self._need[mode] = n
+        return n
+
+    def count(self, mode: str, n):
+        """Output count for ``n`` points (int or int64 array); ``n >= need(mode)``.
+
+        Every mode's count is ``2^L n + b`` once ``n`` is admissible (each level
+        maps ``n`` to ``2n - const``), so two exact evaluations fix it.
+        """
+        if not self.levels:
+            return n
+        if mode == "closed":
+            return n << self.levels
+        b = self._line.get(mode)
+        if b is None:
+            n0 = self.need(mode)
+            b = _counts(n0, self.steps, mode)[-1] - (n0 << self.levels)
+            n1 = n0 + 7
+            if _counts(n1, self.steps, mode)[-1] != (n1 << self.levels) + b:
+                raise AssertionError("output count is not affine in n")
+            self._line[mode] = b
+        return (n << self.levels) + b
+
+    def plan(self, mode: str):
+        p = self._plans.get(mode)
+        if p is None:
+            p = fast.ClosedPlan(self.steps) if mode == "closed" else fast.OpenPlan(self.steps, mode)
+            self._plans[mode] = p
+        return p
+
+
+_SETTINGS = weakref.WeakKeyDictionary()
+
+
+def _setting(scheme, levels: int, first_level: int) -> _Setting:
+    key = (levels, first_level)
+    try:
+        per = _SETTINGS.setdefault(scheme, {})
+    except TypeError:  # not weak-referenceable: no caching
+        return _Setting(scheme, levels, first_level)
+    s = per.get(key)
+    if s is None:
+        s = per[key] = _Setting(scheme, levels, first_level)
+    return s
+
+
 def min_points(scheme, levels: int = 1, closed: bool = True, boundary=None, first_level: int = 0) -> int:
     """Fewest control points the scheme accepts for these settings."""
     mode = _mode(closed, boundary)
-    steps = steps_for(scheme, as_levels(levels), first_level)
-    if mode == "closed":
-        return max([_MIN_CLOSED] + [max(len(s.even), len(s.odd)) for s in steps])
-    if mode == "reflect":
-        return 2
-    n = 2
-    while min(_counts(n, steps, mode)) < 2:
-        n += 1
-    return n
+    levels = as_levels(levels)
+    return _setting(scheme, levels, first_level).need(mode) if levels else (_MIN_CLOSED if mode == "closed" else 2)
 
 
 def output_count(n: int, scheme, levels: int, closed: bool = True, boundary=None, first_level: int = 0) -> int:
@@ -79,60 +148,190 @@ def output_count(n: int, scheme, levels: int, closed: bool = True, boundary=None
     Closed curves double: ``n * 2**levels``.  Open curves with ``"reflect"``
     get ``2n - 1`` (primal) or ``2n`` (dual) per level; ``"trim"`` loses the
     stencil's reach at each end.
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> output_count(10, subdiv.scheme("chaikin"), 3)
+    80
     """
     mode = _mode(closed, boundary)
     levels = as_levels(levels)
     return _counts(n, steps_for(scheme, levels, first_level), mode)[-1]
 
 
-def _prepare(points, scheme, levels, closed, boundary, first_level):
-    P, flat = as_points(points)
-    levels = as_levels(levels)
-    mode = _mode(closed, boundary)
-    n = len(P)
-    need = min_points(scheme, levels, closed, boundary, first_level) if levels else 1
-    if n < need:
-        kind = "a closed curve" if mode == "closed" else f"an open curve (boundary={mode!r})"
-        raise PointsError(f"too few points: {kind} refined {levels} time(s) with scheme "
-                          f"{scheme.name!r} needs at least {need} points, got {n}")
-    if mode == "closed" and levels:
-        count = n << levels
-    else:
-        count = _counts(n, steps_for(scheme, levels, first_level), mode)[-1] if levels else n
-    check_output_size(count, P.shape[1])
-    return P, flat, mode, count
+def _too_few(setting, mode, levels, n, need) -> PointsError:
+    kind = "a closed curve" if mode == "closed" else f"an open curve (boundary={mode!r})"
+    return PointsError(f"too few points: {kind} refined {levels} time(s) with scheme "
+                       f"{setting.scheme_name!r} needs at least {need} points, got {n}")
+
+
+def _check_out(out, shape):
+    if not isinstance(out, np.ndarray) or out.dtype != np.float64 or out.shape != shape:
+        raise PointsError(f"out must be a float64 array of shape {shape}, got "
+                          f"{getattr(out, 'dtype', type(out).__name__)} {getattr(out, 'shape', '')}")
+    if not out.flags.c_contiguous:
+        raise PointsError("out must be C-contiguous (a fresh np.empty array or a contiguous slice)")
+    if not out.flags.writeable:
+        raise PointsError("out is read-only")
 
 
 def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, first_level: int = 0, out=None):
-    """Refine ``points`` with ``scheme`` ``levels`` times; see :meth:`subdiv.Scheme.refine`."""
-    P, flat, mode, count = _prepare(points, scheme, levels, closed, boundary, first_level)
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below
-        result = reference.refine(P, steps_for(scheme, levels, first_level), mode) if levels else P.copy()
-    if levels and not np.isfinite(result).all():  # inputs are finite, so this is float64 overflow
-        raise PointsError("refined coordinates overflow float64; scale the control points "
-                          "(or the mask) down")
-    if flat:
-        result = result.reshape(-1)
+    """Refine ``points`` with ``scheme`` ``levels`` times; see :meth:`subdiv.Scheme.refine`.
+
+    ``out``, if given, must be a C-contiguous float64 array of the result's
+    shape (:func:`output_count` rows); it is filled and returned, so a caller
+    refining many curves of one size can reuse one buffer.
+
+    Examples
+    --------
+    >>> import numpy as np, subdiv
+    >>> sq = np.array([[0., 0.], [4., 0.], [4., 4.], [0., 4.]])
+    >>> buf = np.empty((8, 2))
+    >>> refine(sq, subdiv.scheme("chaikin"), 1, out=buf) is buf
+    True
+    >>> buf[:2]
+    array([[0., 1.],
+           [1., 0.]])
+    """
+    P, flat = as_points(points)
+    levels = as_levels(levels)
+    mode = _mode(closed, boundary)
+    setting = _setting(scheme, levels, first_level)
+    n, d = P.shape
+    need = setting.need(mode)
+    if n < need:
+        raise _too_few(setting, mode, levels, n, need)
+    count = setting.count(mode, n)
+    check_output_size(count, d)
+    shape = (count,) if flat else (count, d)
     if out is not None:
-        if not isinstance(out, np.ndarray) or out.dtype != np.float64 or out.shape != result.shape:
-            raise PointsError(f"out must be a float64 array of shape {result.shape}, got "
-                              f"{getattr(out, 'dtype', type(out).__name__)} {getattr(out, 'shape', '')}")
-        out[...] = result
+        _check_out(out, shape)
+        dst = out.reshape(count, d)
+        if np.may_share_memory(out, P):
+            P = P.copy()
+    else:
+        dst = np.empty((count, d))
+    if not levels:
+        dst[...] = P
+    elif fast.backend() != "compiled":
+        fast.warn_fallback()
+        dst[...] = reference.refine(P, setting.steps, mode)
+    else:
+        _refine_packed(setting, mode, P, np.zeros(1, np.int64), np.array([n], np.int64), dst,
+                       np.zeros(1, np.int64), np.array([count], np.int64))
+    if out is not None:
         return out
-    return result
+    return dst.reshape(-1) if flat else dst
+
+
+def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> None:
+    """Refine curves packed in ``X`` (rows ``starts[k]`` .. ``+ns[k]``) into rows of ``out``."""
+    plan = setting.plan(mode)
+    if mode == "closed":
+        plan.run(X, starts, ns, out, out_starts)
+        return
+    long = ns >= plan.n_split
+    if long.all():
+        plan.run(X, starts, ns, out, out_starts, counts)
+        return
+    if long.any():
+        plan.run(X, starts[long], ns[long], out, out_starts[long], counts[long])
+    short = np.flatnonzero(~long)
+    rest = plan.run_short(X, starts[short], ns[short], out, out_starts[short])
+    for k in short[rest]:  # many levels on a short curve: its matrix would be too big
+        s, o = int(starts[k]), int(out_starts[k])
+        out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
+
+
+def _pack(curves) -> tuple:
+    """Curves as one flat float64 buffer, start rows and lengths, and whether they were 1-D."""
+    if isinstance(curves, np.ndarray) and curves.ndim == 3 and curves.dtype.kind in "fiu":
+        k, n, d = curves.shape
+        X = np.ascontiguousarray(curves, dtype=np.float64).reshape(k * n, d)
+        ns = np.full(k, n, dtype=np.int64)
+        return X, ns, False
+    curves = list(curves)
+    fast_ok = all(type(c) is np.ndarray and c.ndim == 2 and c.dtype.kind in "fiu" for c in curves)
+    if not fast_ok:
+        curves, flats = _validate_each(curves)
+        if len(set(flats)) > 1:
+            raise PointsError("curves mix 1-D and 2-D arrays; give all as (n,) or all as (n, d)")
+        flat = flats[0] if flats else False
+    else:
+        flat = False
+    ns = np.fromiter((len(c) for c in curves), dtype=np.int64, count=len(curves))
+    dims = np.fromiter((c.shape[1] for c in curves), dtype=np.int64, count=len(curves))
+    if len(curves) and (dims != dims[0]).any():
+        k = int(np.flatnonzero(dims != dims[0])[0])
+        raise PointsError(f"curve {k}: has {dims[k]} coordinates but curve 0 has {dims[0]}")
+    if (ns == 0).any():
+        raise PointsError(f"curve {int(np.flatnonzero(ns == 0)[0])}: no points given")
+    if (dims == 0).any():
+        raise PointsError(f"curve {int(np.flatnonzero(dims == 0)[0])}: points have no coordinates (shape (n, 0))")
+    X = np.concatenate(curves).astype(np.float64, copy=False) if curves else np.zeros((0, 1))
+    return X, ns, flat
+
+
+def _validate_each(curves) -> tuple:
+    arrays, flats = [], []
+    for k, c in enumerate(curves):
+        try:
+            P, flat = as_points(c)
+        except PointsError as exc:
+            raise type(exc)(f"curve {k}: {exc}") from exc
+        arrays.append(P)
+        flats.append(flat)
+    return arrays, flats
 
 
 def refine_many(curves, scheme, levels: int = 1, closed: bool = True, boundary=None, first_level: int = 0) -> list:
     """Refine each curve of a list with the same settings; returns a list of arrays.
 
+    The curves are packed into one buffer and refined by a few kernel calls,
+    so 100 000 short polylines cost about as much as one long curve of the
+    same total size.  The returned arrays are views into one output buffer.
     Errors name the index of the offending curve.
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> out = refine_many([[[0, 0], [1, 0], [1, 1]], [[0, 0], [2, 0]]],
+    ...                   subdiv.scheme("chaikin"), 1, closed=False)
+    >>> [len(c) for c in out]
+    [6, 4]
     """
-    if isinstance(curves, np.ndarray) and curves.ndim == 3:
-        curves = list(curves)
-    results = []
-    for k, c in enumerate(curves):
-        try:
-            results.append(refine(c, scheme, levels, closed, boundary, first_level))
-        except PointsError as exc:
-            raise type(exc)(f"curve {k}: {exc}") from exc
-    return results
+    levels = as_levels(levels)
+    mode = _mode(closed, boundary)
+    setting = _setting(scheme, levels, first_level)
+    X, ns, flat = _pack(curves)
+    if len(ns) == 0:
+        return []
+    if not np.isfinite(X).all():
+        row = int(np.argwhere(~np.isfinite(X))[0][0])
+        k = int(np.searchsorted(np.cumsum(ns), row, side="right"))
+        raise PointsError(f"curve {k}: point {row - int(ns[:k].sum())} has a NaN or infinite coordinate")
+    need = setting.need(mode)
+    if (ns < need).any():
+        k = int(np.flatnonzero(ns < need)[0])
+        raise PointsError(f"curve {k}: {_too_few(setting, mode, levels, int(ns[k]), need)}")
+    counts = setting.count(mode, ns)
+    d = X.shape[1]
+    check_output_size(int(counts.sum()), d)
+    starts = fast._starts(ns)
+    out_starts = fast._starts(counts)
+    out = np.empty((int(counts.sum()), d))
+    if not levels:
+        out[...] = X
+    elif fast.backend() != "compiled":
+        fast.warn_fallback()
+        for k in range(len(ns)):
+            s, o = int(starts[k]), int(out_starts[k])
+            out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
+    else:
+        _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts)
+    ends = (out_starts + counts).tolist()
+    if flat:
+        col = out[:, 0]
+        return [col[a:b] for a, b in zip(out_starts.tolist(), ends)]
+    return [out[a:b] for a, b in zip(out_starts.tolist(), ends)]

@@ -1,0 +1,104 @@
+"""Fused polyphase tables: several refinement levels as one weight table per output phase.
+
+``F`` levels of binary subdivision map level-``k`` points ``X`` to level-``k+F``
+points by one convolution with the product mask
+``A(z) = a_{k+F-1}(z) a_{k+F-2}(z^2) ... a_k(z^{2^{F-1}})``:
+``Y_i = sum_j A_{i - 2^F j} X_j``.  Writing ``i = 2^F q + r`` splits ``A`` into
+``2^F`` short filters (phases), ``Y_{2^F q + r} = sum_m W[m, r] X_{q + off + m}``.
+
+The product mask is never derived by hand: it is the response of the
+reference step (:func:`subdiv.engine.reference.apply_step`) to a unit
+impulse, so the fused tables cannot drift from the engine's own rules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .plan import Step
+from .reference import apply_step
+
+FUSE_MAX = 7
+"""Levels fused into one table: 2^7 phases x ~10 taps is ~10 KB and stays in L1."""
+
+_PAD = 16  # phase count of a table row is padded to the kernel's register block
+
+
+def impulse_response(steps) -> tuple:
+    """Product mask of ``steps`` applied in order: ``(coefficients, start index)``.
+
+    Examples
+    --------
+    Two Chaikin steps (mask ``(1+z)^3 / 4``) give ``(1+z)^3 (1+z^2)^3 / 16``:
+
+    >>> import subdiv
+    >>> from subdiv.engine import steps_for
+    >>> a, s = impulse_response(steps_for(subdiv.scheme("chaikin"), 2))
+    >>> (a * 16).astype(int).tolist(), s
+    ([1, 3, 6, 10, 12, 12, 10, 6, 3, 1], -3)
+    """
+    x = np.ones((1, 1))
+    start = 0  # x[k] holds the coefficient of absolute index start + k
+    for st in steps:
+        g = st.reach() + 1
+        ext = np.zeros((len(x) + 2 * g, 1))
+        ext[g:g + len(x)] = x
+        lo, hi = st.trim_range(len(ext))
+        y = apply_step(ext, st, lo, hi)[:, 0]
+        start = 2 * (start - g) + lo
+        nz = np.flatnonzero(y)
+        x = y[nz[0]:nz[-1] + 1, None]
+        start += int(nz[0])
+    return x[:, 0].copy(), start
+
+
+@dataclass(frozen=True)
+class Table:
+    """One fused stage: ``out[P q + r] = sum_m W[m, r] X[q + off + m]`` (absolute indices)."""
+
+    W: np.ndarray   # (T, Ppad) C-contiguous, zero beyond column P
+    off: int
+    P: int
+    levels: int
+
+    @property
+    def taps(self) -> int:
+        return self.W.shape[0]
+
+    @classmethod
+    def of(cls, steps) -> "Table":
+        a, s = impulse_response(steps)
+        P = 1 << len(steps)
+        e = s + len(a) - 1
+        off = -(e // P)               # ceil(-e / P): phase 0 reads from here
+        kmax = (P - 1 - s) // P       # floor((P-1-s)/P): last input any phase reads
+        T = kmax - off + 1
+        W = np.zeros((T, max(_PAD, -(-P // _PAD) * _PAD)))
+        for m in range(T):
+            idx = np.arange(P) - P * (off + m) - s   # position of A[r - P(off+m)] in a
+            ok = (idx >= 0) & (idx < len(a))
+            W[m, :P][ok] = a[idx[ok]]
+        W.setflags(write=False)
+        return cls(W, off, P, len(steps))
+
+
+def stages(steps) -> list:
+    """Split the levels into fused stages, the last (largest output) with FUSE_MAX levels.
+
+    Earlier stages are smaller by at least 2^FUSE_MAX, so their cost and memory
+    are negligible next to the final stage.
+    """
+    sizes = []
+    left = len(steps)
+    while left > 0:
+        f = min(FUSE_MAX, left)
+        sizes.append(f)
+        left -= f
+    sizes.reverse()
+    out, k = [], 0
+    for f in sizes:
+        out.append(Table.of(steps[k:k + f]))
+        k += f
+    return out

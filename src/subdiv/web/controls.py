@@ -4,14 +4,12 @@ The registry says what a parameter is (name, kind, default, doc); it says
 nothing about a sensible slider range, which is a matter of presentation and
 so lives here.  Ranges cover the regions the papers discuss (Tan-Wang-Shi's
 ``-32/329 < v < 576/329``, DLG's ``0 < w < (sqrt 5 - 1)/8``, Siddiqi-Younis'
-``0 < alpha < pi/3``) with some margin, so a user can also watch a scheme fail.
+``0 <= alpha < 1.2583`` as the catalogue validates it) with some margin, so a user can also watch a scheme fail.
 A slider never limits what can be typed: every number parameter also has a
 text box that takes exact values such as ``1/16`` or ``pi/6``.
 """
 
 from __future__ import annotations
-
-import math
 
 __all__ = ["controls_for", "describe_schemes"]
 
@@ -20,7 +18,7 @@ _RANGES = {
     "u": (-1.0, 3.0, 0.01),
     "v": (-0.5, 2.0, 0.01),
     "w": (-0.1, 0.25, 0.005),
-    "alpha": (0.01, round(math.pi / 3, 2), 0.01),
+    "alpha": (0.0, 1.25, 0.01),
     "degree": (0, 12, 1),
 }
 

@@ -219,39 +219,55 @@ function fmt(v) {
   return String(v);
 }
 
-const SUMMARY = [                   // label, analysis key
-  ["proven smoothness", "continuity"], ["proof", "proof"], ["reproduction degree", "reproduction_degree"],
-  ["generation degree", "generation_degree"], ["support", "support"], ["symmetric", "symmetric"],
-  ["interpolating", "interpolating"], ["sum rules", "sum_rules"],
+const SUMMARY = [                   // label, analysis key (subdiv.analyze(...).to_dict())
+  ["reproduction degree", "reproduction_degree"], ["generation degree", "generation_degree"],
+  ["support", "support"], ["symmetric", "symmetric"], ["interpolating", "interpolating"],
+  ["sum rules", "sum_rules"], ["parametrisation", "parametrisation"], ["exact", "exact"],
 ];
 
-function continuityText(c) {
-  if (typeof c === "number") return c < 0 ? "not proven continuous" : `C^${c}`;
-  if (c && typeof c === "object") {
-    for (const key of ["proven", "k", "order", "smoothness"]) {
-      if (typeof c[key] === "number") return (c[key] < 0 ? "not proven continuous" : `C^${c[key]}`);
-    }
-  }
-  return fmt(c);
+function continuityText(a) {
+  const k = a.continuity;
+  if (typeof k !== "number") return fmt(k);
+  if (k < 0) return "no smoothness proven";
+  return `C^${k}`;
 }
 
 function renderAnalysis(r) {
   const dl = $("analysis-summary");
   dl.replaceChildren();
   const a = r.analysis;
+  const row = (label, text, key) => {
+    const dt = document.createElement("dt"), dd = document.createElement("dd");
+    dt.textContent = label; dd.textContent = text;
+    if (key) dd.dataset.key = key;
+    dl.append(dt, dd);
+  };
   if (!a) {
     renderMessage(dl, (r.unavailable || []).find(s => s.startsWith("analysis")) || "analysis unavailable", "unavailable");
   } else {
-    const row = (label, text, key) => {
-      const dt = document.createElement("dt"), dd = document.createElement("dd");
-      dt.textContent = label; dd.textContent = text;
-      if (key) dd.dataset.key = key;
-      dl.append(dt, dd);
-    };
-    for (const [label, key] of SUMMARY) {
-      if (!(key in a)) continue;
-      row(label, key === "continuity" ? continuityText(a[key]) : fmt(a[key]), key);
+    row("proven smoothness", continuityText(a), "continuity");
+    for (const [label, key] of SUMMARY) if (key in a) row(label, fmt(a[key]), key);
+    if (a.holder) {
+      const num = x => typeof x === "number" ? x.toFixed(4) : fmt(x);
+      row("Hölder exponent", `${num(a.holder.lower)} … ${num(a.holder.upper)} (${a.holder.arithmetic} estimate)`, "holder");
     }
+    if (a.asymptotic_equivalence) {
+      const e = a.asymptotic_equivalence;
+      row("asymptotic equivalence", (e.summable ? "summable" : "not summable") + (e.note ? ` — ${e.note}` : ""), "asymptotic_equivalence");
+    }
+  }
+  const proof = $("proof");
+  proof.replaceChildren();
+  for (const step of (a && a.proof) || []) {
+    const li = document.createElement("li");
+    li.textContent = `C^${step.order}: ${step.reason}`;
+    li.className = step.passed ? "verdict-ok" : "unavailable";
+    proof.append(li);
+  }
+  for (const note of (a && a.notes) || []) {
+    const li = document.createElement("li");
+    li.textContent = "note: " + note; li.className = "small";
+    proof.append(li);
   }
   $("analysis-raw").textContent = a ? JSON.stringify(a, null, 1) : "";
   renderShape(r.shape, r.unavailable || []);

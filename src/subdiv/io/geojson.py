@@ -1,0 +1,273 @@
+"""GeoJSON (RFC 7946) and GeoJSON-lines in and out.
+
+Every LineString and polygon ring becomes one curve of the
+:class:`~subdiv.io.formats.Document`: rings are closed curves (the repeated
+last position is dropped on reading and restored on writing), lines are open
+unless they return to their first position.  Points are kept as they are.
+The parsed document is the ``source``: writing walks it again and puts the
+refined curves back, so Feature ``properties``, ``id`` and foreign members
+are preserved.  ``bbox`` members are dropped, because smoothing moves the
+coordinates they summarise.  No shapely is needed here.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import FormatError, PointsError
+from .formats import Document, Format, register_format
+
+GEOMETRY_TYPES = ("Point", "MultiPoint", "LineString", "MultiLineString", "Polygon", "MultiPolygon",
+                  "GeometryCollection")
+_MAX_DEPTH = 32
+
+
+@dataclass
+class GeoJSONSource:
+    """What the writer needs: the parsed top-level object, and whether it was GeoJSON-lines."""
+
+    top: object
+    lines: bool = False
+    where: list = None  # per curve: "file, feature 3, ring 1" for messages
+
+
+def _positions(coords, where: str, dims: set) -> list:
+    if not isinstance(coords, list):
+        raise FormatError(f"{where}: coordinates must be a list of positions")
+    for i, p in enumerate(coords):
+        if not isinstance(p, list) or len(p) < 2:
+            raise FormatError(f"{where}: position {i} must be a list of at least 2 numbers, got {p!r}"[:200])
+        for v in p:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise FormatError(f"{where}: position {i} has a non-numeric coordinate {v!r}")
+            if not math.isfinite(v):
+                raise PointsError(f"{where}: position {i} has a NaN or infinite coordinate")
+        dims.add(len(p))
+        if len(dims) > 1:
+            raise FormatError(f"{where}: mixed coordinate dimensions ({' and '.join(map(str, sorted(dims)))}); "
+                              f"give every position the same number of coordinates")
+    return coords
+
+
+def _is_loop(coords) -> bool:
+    return len(coords) >= 4 and coords[0] == coords[-1]
+
+
+def map_geometry(g, curve, where: str = "geometry", dims=None, depth: int = 0):
+    """Walk a GeoJSON geometry, replacing every line/ring by ``curve(points, closed, where)``.
+
+    ``curve`` gets the positions (rings without their closing repeat) and
+    returns the new positions (rings get their first position appended
+    again here).  Raises :class:`FormatError` for anything that is not valid
+    GeoJSON geometry.
+    """
+    if depth > _MAX_DEPTH:
+        raise FormatError(f"{where}: GeometryCollections nested too deeply")
+    if g is None:
+        return None
+    if not isinstance(g, dict):
+        raise FormatError(f"{where}: a geometry must be an object, got {type(g).__name__}")
+    kind = g.get("type")
+    if kind not in GEOMETRY_TYPES:
+        raise FormatError(f"{where}: unknown geometry type {kind!r} (known: {', '.join(GEOMETRY_TYPES)})")
+    dims = set() if dims is None else dims
+    out = {k: v for k, v in g.items() if k != "bbox"}
+    if kind == "GeometryCollection":
+        parts = g.get("geometries")
+        if not isinstance(parts, list):
+            raise FormatError(f"{where}: a GeometryCollection needs a 'geometries' list")
+        out["geometries"] = [map_geometry(p, curve, f"{where}, part {i}", dims, depth + 1)
+                             for i, p in enumerate(parts)]
+        return out
+    if "coordinates" not in g:
+        raise FormatError(f"{where}: {kind} has no 'coordinates'")
+    c = g["coordinates"]
+
+    def line(coords, w):
+        _positions(coords, w, dims)
+        if not coords:
+            return coords
+        if len(coords) < 2:
+            raise FormatError(f"{w}: a LineString needs at least 2 positions, got {len(coords)}")
+        if _is_loop(coords):
+            return _close(curve(coords[:-1], True, w))
+        return _as_list(curve(coords, False, w))
+
+    def ring(coords, w):
+        _positions(coords, w, dims)
+        if len(coords) < 4:
+            raise FormatError(f"{w}: a polygon ring needs at least 4 positions, got {len(coords)}")
+        if coords[0] != coords[-1]:
+            raise FormatError(f"{w}: polygon ring is not closed (first and last positions differ)")
+        return _close(curve(coords[:-1], True, w))
+
+    def polygon(rings, w):
+        if not isinstance(rings, list):
+            raise FormatError(f"{w}: Polygon coordinates must be a list of rings")
+        return [ring(r, f"{w}, ring {i}") for i, r in enumerate(rings)]
+
+    def many(items, fn, w, label):
+        if not isinstance(items, list):
+            raise FormatError(f"{w}: {kind} coordinates must be a list")
+        return [fn(x, f"{w}, {label} {i}") for i, x in enumerate(items)]
+
+    if kind == "Point":
+        if c != []:
+            _positions([c], where, dims)
+    elif kind == "MultiPoint":
+        _positions(c, where, dims)
+    elif kind == "LineString":
+        out["coordinates"] = line(c, where)
+    elif kind == "MultiLineString":
+        out["coordinates"] = many(c, line, where, "line")
+    elif kind == "Polygon":
+        out["coordinates"] = polygon(c, where)
+    else:
+        out["coordinates"] = many(c, polygon, where, "polygon")
+    return out
+
+
+def _as_list(points):
+    return points.tolist() if isinstance(points, np.ndarray) else list(points)
+
+
+def _close(points):
+    pts = _as_list(points)
+    return pts + [pts[0]] if pts else pts
+
+
+def map_feature(f, curve, where: str):
+    """:func:`map_geometry` on a Feature's geometry; the rest of the Feature is kept."""
+    if not isinstance(f, dict) or f.get("type") != "Feature":
+        raise FormatError(f"{where}: expected a Feature, got {_type_name(f)}")
+    if "geometry" not in f:
+        raise FormatError(f"{where}: Feature has no 'geometry' member")
+    if f.get("properties") is not None and not isinstance(f["properties"], dict):
+        raise FormatError(f"{where}: Feature 'properties' must be an object or null")
+    out = {k: v for k, v in f.items() if k != "bbox"}
+    out["geometry"] = map_geometry(f["geometry"], curve, where)
+    return out
+
+
+def _type_name(obj) -> str:
+    if isinstance(obj, dict):
+        return f"type {obj.get('type')!r}"
+    return type(obj).__name__
+
+
+def map_top(obj, curve, name: str):
+    """Walk a FeatureCollection, Feature or bare geometry."""
+    if not isinstance(obj, dict):
+        raise FormatError(f"{name}: GeoJSON must be an object, got {type(obj).__name__}")
+    kind = obj.get("type")
+    if kind == "FeatureCollection":
+        feats = obj.get("features")
+        if not isinstance(feats, list):
+            raise FormatError(f"{name}: a FeatureCollection needs a 'features' list")
+        out = {k: v for k, v in obj.items() if k != "bbox"}
+        out["features"] = [map_feature(f, curve, f"{name}, feature {i}") for i, f in enumerate(feats)]
+        return out
+    if kind == "Feature":
+        return map_feature(obj, curve, f"{name}, feature 0")
+    if kind in GEOMETRY_TYPES:
+        return map_geometry(obj, curve, name)
+    raise FormatError(f"{name}: unknown GeoJSON type {kind!r} (expected FeatureCollection, Feature "
+                      f"or one of {', '.join(GEOMETRY_TYPES)})")
+
+
+def parse_json(text: str, name: str):
+    try:
+        return json.loads(text, parse_constant=float)
+    except json.JSONDecodeError as exc:
+        raise FormatError(f"{name}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from exc
+    except RecursionError:
+        raise FormatError(f"{name}: malformed JSON: nested too deeply") from None
+
+
+def _collector(curves, closed, where):
+    def curve(points, is_closed, w):
+        curves.append(np.array(points, dtype=np.float64))
+        closed.append(is_closed)
+        where.append(w)
+        return points
+    return curve
+
+
+def read_geojson(text: str, name: str) -> Document:
+    """A FeatureCollection, a Feature or a bare geometry."""
+    obj = parse_json(text, name)
+    curves, closed, where = [], [], []
+    map_top(obj, _collector(curves, closed, where), name)
+    return Document(curves, closed, GeoJSONSource(obj, where=where))
+
+
+def read_geojson_lines(text: str, name: str) -> Document:
+    """One Feature per line (GeoJSON text sequences' record separators allowed); blank lines ignored."""
+    curves, closed, where, feats = [], [], [], []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        line = line.strip().lstrip("\x1e")
+        if line:
+            obj = parse_json(line, f"{name}, line {lineno}")
+            map_feature(obj, _collector(curves, closed, where), f"{name}, line {lineno}")
+            feats.append(obj)
+    top = {"type": "FeatureCollection", "features": feats}
+    return Document(curves, closed, GeoJSONSource(top, lines=True, where=where))
+
+
+def _source_of(doc: Document):
+    src = doc.source
+    if isinstance(src, GeoJSONSource):
+        return src
+    # Curves from CSV/JSON: one LineString (or Polygon, if closed) Feature per curve.
+    feats = []
+    for k, c in enumerate(doc.curves):
+        c = np.asarray(c).reshape(len(c), -1)
+        if doc.closed and doc.closed[k]:
+            geom = {"type": "Polygon", "coordinates": [_close(c)]}
+        else:
+            geom = {"type": "LineString", "coordinates": c.tolist()}
+        feats.append({"type": "Feature", "properties": {}, "geometry": geom})
+    return GeoJSONSource({"type": "FeatureCollection", "features": feats})
+
+
+def rebuild(doc: Document, curves: list):
+    """The document's GeoJSON object with ``curves`` in place of its lines and rings."""
+    src = _source_of(doc)
+    it = iter(curves)
+
+    def curve(points, is_closed, where):
+        pts = np.asarray(next(it))
+        return pts.reshape(len(pts), -1)
+
+    return src, map_top(src.top, curve, "output")
+
+
+def _check_coords(curves):
+    for c in curves:
+        c = np.asarray(c)
+        if c.ndim == 2 and c.shape[1] < 2:
+            raise FormatError("GeoJSON positions need at least 2 coordinates (x, y); this input has 1")
+
+
+def write_geojson(doc: Document, curves: list, options: dict) -> str:
+    _check_coords(curves)
+    return json.dumps(rebuild(doc, curves)[1]) + "\n"
+
+
+def write_lines_of(obj) -> str:
+    feats = obj["features"] if obj.get("type") == "FeatureCollection" else [obj]
+    return "".join(json.dumps(f) + "\n" for f in feats)
+
+
+def write_geojson_lines(doc: Document, curves: list, options: dict) -> str:
+    _check_coords(curves)
+    return write_lines_of(rebuild(doc, curves)[1])
+
+
+register_format(".geojson", Format("geojson", read_geojson, write_geojson))
+for _ext in (".geojsonl", ".geojsons", ".ndjson"):
+    register_format(_ext, Format("geojsonl", read_geojson_lines, write_geojson_lines))

@@ -203,6 +203,7 @@ def torus(major, minor, sides=(24, 16), levels=4, normalize: bool = True) -> Des
         nu, nv = sides
     except (TypeError, ValueError):
         raise ParameterError(f"sides must be a pair (around the axis, around the tube), got {sides!r}") from None
+    _sides(nu, "sides around the axis")
     nv = _sides(nv, "sides around the tube")
     levels = _levels(levels)
     sv = trig_scheme(nv, normalize)

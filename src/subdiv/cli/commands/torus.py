@@ -1,0 +1,54 @@
+"""``subdiv torus --major R --minor r --sides N M --levels K -o out.obj``: an exact torus.
+
+The control grid is designed so that the points after K levels of the
+Siddiqi-Younis scheme (alpha = pi/N around the axis, pi/M around the tube)
+lie on the torus to rounding; the largest distance is reported on stderr.
+OUT is a mesh (.obj, .stl, .glb) or the refined grid (.json, .npy);
+``--control`` writes the designed control grid (.json or .npy) as well.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def register(sub):
+    p = sub.add_parser("torus", help="an exact torus from the trigonometric scheme",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--major", required=True, help="radius R of the centre circle (number or expression)")
+    p.add_argument("--minor", required=True, help="radius r < R of the tube")
+    p.add_argument("--sides", nargs=2, type=int, default=[24, 16], metavar=("N", "M"),
+                   help="control points around the axis and around the tube (each >= 5; default 24 16)")
+    p.add_argument("--levels", "-n", type=int, default=4, help="subdivision steps (default 4)")
+    p.add_argument("--raw", action="store_true", help="raw (not normalised) trigonometric weights")
+    p.add_argument("--triangles", action="store_true", help="write triangles instead of quads (OBJ)")
+    p.add_argument("--control", default=None, metavar="PATH", help="also write the control grid (.json/.npy)")
+    p.add_argument("-o", "--output", required=True, help="output: .obj, .stl, .glb (mesh) or .json, .npy")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    import os
+
+    from ...errors import FormatError
+    from ...numbers import parse_number
+    from ...surface.files import write_output
+    from ...surface.revolution import torus, torus_distance
+    from .surface import _output_kind
+
+    ext = _output_kind(args.output)
+    if args.control is not None and os.path.splitext(args.control)[1].lower() not in (".json", ".npy"):
+        raise FormatError(f"--control {args.control!r}: the control grid is written as .json or .npy")
+    R, r = float(parse_number(args.major)), float(parse_number(args.minor))
+    design = torus(R, r, tuple(args.sides), args.levels, normalize=not args.raw)
+    grid = design.refine()
+    err = float(torus_distance(grid, R, r).max())
+    comment = (f"exact torus R={R!r} r={r!r}: {args.sides[0]}x{args.sides[1]} control points, "
+               f"siddiqi-younis, {args.levels} level(s); max distance to the torus {err:.3g}")
+    write_output(args.output, ext, grid, True, True, args.triangles, comment)
+    if args.control is not None:
+        write_output(args.control, os.path.splitext(args.control)[1].lower(), design.grid, True, True)
+    print(f"subdiv torus: {grid.shape[0]}x{grid.shape[1]} points, max distance to the exact torus "
+          f"{err:.3g} ({err / R:.2g} of R)", file=sys.stderr)
+    return 0

@@ -53,7 +53,7 @@ class Report:
         return self.data["continuity"]
 
     def to_dict(self) -> dict:
-        d = {"scheme": self.name, "params": {k: str(v) for k, v in self.params.items()},
+        d = {"scheme": self.name, "params": {k: str(v) for k, v in self.params.items() if v is not None},
              "mask": self.mask.to_json(), **self.data}
         if self.levels:
             d["levels"] = self.levels
@@ -63,7 +63,7 @@ class Report:
 
     def to_markdown(self) -> str:
         d = self.data
-        args = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        args = ", ".join(f"{k}={v}" for k, v in self.params.items() if v is not None)
         lines = [f"## Analysis of `{self.name}`" + (f" ({args})" if args else ""), ""]
         cont = d["continuity"]
         verdict = {True: "converges (proven)", False: "does not converge", None: "convergence not proven"}

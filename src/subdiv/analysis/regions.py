@@ -1,0 +1,297 @@
+"""Exact parameter regions where the Theorem-3 test with L = 1 proves C^n.
+
+The masks of Tan-Wang-Shi (u, v) and DLG (w) are affine in their parameters,
+so every divided-difference symbol is too (division by ``1+z`` is linear),
+and the L = 1 norm ``||S_{n+1}/2|| = max(sum_even |l_i|, sum_odd |l_i|)/2``
+is a maximum of sums of |affine| pieces.  Hence:
+
+* ``(1+z)^{n+1} | a`` is a set of affine equations (the remainders ``a^{(j)}(-1) = 0``);
+  for Tan's scheme C^3 and above need ``u + v = 1``: the region lives on a line;
+* ``sum |l_i| < 2`` is a convex set: an open interval on a line, an open convex
+  polygon in the plane, whose edges lie on the lines ``sum_i s_i l_i = 2``
+  (one sign vector ``s`` per edge).  Both are computed exactly with Fractions
+  and returned with SymPy inequalities for the edges.
+
+The family is recovered from the registry's own mask builder (no weight is
+re-typed): ``a(p) = a(0) + sum_j p_j (a(e_j) - a(0))``, checked at one more point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from itertools import product
+
+from ..errors import ParameterError
+from .laurent import Laurent
+
+__all__ = ["affine_family", "conditions", "region_1d", "region_2d", "Region"]
+
+
+def affine_family(name: str, params: tuple):
+    """SymPy symbols and the symbolic Laurent symbol of a registry family affine in ``params``."""
+    import sympy as sp
+
+    from ..registry import scheme
+
+    syms = sp.symbols(" ".join(params))
+    syms = syms if isinstance(syms, tuple) else (syms,)
+    zero = {p: Fraction(0) for p in params}
+    base = scheme(name, **zero).mask()
+    dirs = [scheme(name, **{**zero, p: Fraction(1)}).mask() for p in params]
+    lo = min([base.start] + [d.start for d in dirs])
+    hi = max([base.end] + [d.end for d in dirs])
+
+    def rat(c):
+        return sp.Rational(c.numerator, c.denominator)
+
+    coeffs = [rat(base[i]) + sum((s * (rat(d[i]) - rat(base[i])) for s, d in zip(syms, dirs)), sp.Integer(0))
+              for i in range(lo, hi + 1)]
+    probe = {p: Fraction(k + 2, k + 3) for k, p in enumerate(params)}
+    check = scheme(name, **probe).mask()
+    sub = {s: rat(probe[p]) for s, p in zip(syms, params)}
+    if any(sp.expand(c.subs(sub)) != rat(check[i]) for c, i in zip(coeffs, range(lo, hi + 1))):
+        raise ParameterError(f"scheme {name!r} is not affine in {', '.join(params)}")
+    return syms, Laurent([sp.expand(c) for c in coeffs], lo)
+
+
+def conditions(a: Laurent, n: int, syms):
+    """Divide ``a`` by ``(1+z)`` ``n+1`` times, imposing remainder = 0.
+
+    Returns ``(equations, substitution, a^{(n+1)})``; ``substitution`` solves
+    the equations for some of ``syms`` (empty if none are needed), or None if
+    they are inconsistent.
+    """
+    import sympy as sp
+
+    eqs, subs = [], {}
+    b = a
+    for _ in range(n + 1):
+        rem = sp.expand(sum(((c if i % 2 == 0 else -c) for i, c in b.items()), sp.Integer(0)))
+        if rem != 0:
+            eqs.append(sp.Eq(rem, 0))
+            free = [s for s in syms if rem.has(s) and s not in subs]
+            if not free:
+                return eqs, None, None
+            sol = sp.solve(rem, free[-1], dict=False)
+            subs[free[-1]] = sol[0]
+            subs = {k: sp.expand(v.subs(subs)) for k, v in subs.items()}
+            b = Laurent([sp.expand(c.subs(subs)) for c in b.coeffs], b.start)
+        b = Laurent([sp.expand(2 * c) for c in b.divide_one_plus_z().coeffs], b.start + 1)
+    return eqs, subs, b
+
+
+def _affine_parts(expr, var_syms):
+    """(constant, [coefficient per variable]) of an affine SymPy expression, as Fractions."""
+    import sympy as sp
+
+    poly = sp.Poly(expr, *var_syms) if var_syms else None
+    if poly is not None and poly.total_degree() > 1:
+        raise ParameterError(f"not affine: {expr}")
+    const = Fraction(str(expr.subs({s: 0 for s in var_syms})))
+    return const, [Fraction(str(sp.diff(expr, s))) for s in var_syms]
+
+
+@dataclass
+class Region:
+    """An exact region: where the L = 1 test for C^n passes."""
+
+    order: int
+    variables: tuple                # names of the free parameters
+    constraints: list               # SymPy equations the parameters must satisfy
+    substitution: dict              # solved form of the constraints
+    kind: str                       # "empty", "point", "interval" or "polygon"
+    interval: tuple | None = None   # (lo, hi), None = unbounded side; open interval
+    vertices: list | None = None    # polygon vertices (exact), counter-clockwise, in the clip box
+    edges: list | None = None       # SymPy strict inequalities of the edges
+    box: tuple | None = None
+    norm: object = None             # the SymPy expression of 2 ||S_{n+1}/2|| pieces
+
+    def to_dict(self) -> dict:
+        s = (lambda x: None if x is None else str(x))
+        return {"order": self.order, "variables": list(self.variables),
+                "constraints": [str(e) for e in self.constraints],
+                "substitution": {str(k): str(v) for k, v in self.substitution.items()},
+                "kind": self.kind, "interval": None if self.interval is None else [s(x) for x in self.interval],
+                "vertices": None if self.vertices is None else [[str(x), str(y)] for x, y in self.vertices],
+                "edges": self.edges, "box": None if self.box is None else [s(x) for x in self.box]}
+
+    def contains(self, *point) -> bool:
+        """Exact membership of a point of the free variables (strict)."""
+        if self.kind == "empty":
+            return False
+        if self.kind == "point":
+            return True
+        if self.kind == "interval":
+            t = Fraction(point[0])
+            lo, hi = self.interval
+            return (lo is None or t > lo) and (hi is None or t < hi)
+        x, y = (Fraction(p) for p in point)
+        return all(c0 + cx * x + cy * y < 2 for c0, cx, cy in self._halfplanes)
+
+
+def _parity_pieces(b: Laurent, var_syms):
+    pieces = ([], [])
+    for i, c in b.items():
+        pieces[i % 2].append(_affine_parts(c, var_syms))
+    return pieces
+
+
+def _interval_sum_abs_lt(pieces, bound=2):
+    """Open interval {t : sum_i |c_i + d_i t| < bound}, exact; (lo, hi) with None for infinity, or 'empty'."""
+    def f(t):
+        return sum(abs(c + d * t) for c, d in pieces)
+
+    slope_inf = sum(abs(d) for _, d in pieces)
+    bps = sorted({-c / d for c, d in pieces if d != 0})
+    if not bps:
+        return (None, None) if f(Fraction(0)) < bound else "empty"
+    tmin = min(bps, key=f)
+    if f(tmin) >= bound:
+        return "empty"
+
+    def cross(direction):
+        # f is convex piecewise linear; walk from the minimiser outwards.
+        pts = [b for b in bps if (b - tmin) * direction > 0]
+        pts.sort(key=lambda b: (b - tmin) * direction)
+        prev = tmin
+        for b in pts:
+            if f(b) >= bound:
+                return prev + (bound - f(prev)) * (b - prev) / (f(b) - f(prev))
+            prev = b
+        if slope_inf == 0:
+            return None
+        # beyond the last breakpoint f grows with slope slope_inf
+        return prev + direction * (bound - f(prev)) / slope_inf
+
+    return cross(-1), cross(1)
+
+
+def region_1d(name: str, order: int, params=("w",), line=None):
+    """Exact interval of the free parameter where the L = 1 test proves C^order.
+
+    Parameters
+    ----------
+    name : str
+        Registry family (``"dlg"``, ``"tan"``).
+    order : int
+        n of C^n.
+    params : tuple of str
+        The family's parameters.
+    line : dict, optional
+        Restriction to a line, e.g. ``{"u": "1 - v"}`` (SymPy text).
+
+    Examples
+    --------
+    >>> r = region_1d("tan", 3, ("u", "v"), line={"u": "1 - v"})
+    >>> r.kind, [str(x) for x in r.interval]
+    ('interval', ['-32/329', '576/329'])
+    """
+    import sympy as sp
+
+    syms, a = affine_family(name, tuple(params))
+    if line:
+        sub = {sp.Symbol(k): sp.sympify(v) for k, v in line.items()}
+        a = Laurent([sp.expand(c.subs(sub)) for c in a.coeffs], a.start)
+        line_syms = [s for s in syms if s not in sub]
+    else:
+        line_syms = list(syms)
+    eqs, subs, b = conditions(a, order, line_syms)
+    if subs is None:
+        return Region(order, tuple(map(str, line_syms)), eqs, {}, "empty")
+    free = [s for s in line_syms if s not in subs]
+    if len(free) > 1:
+        raise ParameterError(f"{len(free)} free parameters left ({', '.join(map(str, free))}); use region_2d")
+    if not free:
+        ok = 2 * max(sum(abs(Fraction(str(c))) for i, c in b.items() if i % 2 == e) for e in (0, 1)) < 4
+        return Region(order, (), eqs, subs, "point" if ok else "empty")
+    even, odd = _parity_pieces(b, free)
+    ivs = [_interval_sum_abs_lt([(c, d[0]) for c, d in p]) for p in (even, odd)]
+    if "empty" in ivs:
+        return Region(order, (str(free[0]),), eqs, subs, "empty")
+    los = [x for x, _ in ivs if x is not None]
+    his = [y for _, y in ivs if y is not None]
+    lo, hi = (max(los) if los else None), (min(his) if his else None)
+    if lo is not None and hi is not None and lo >= hi:
+        return Region(order, (str(free[0]),), eqs, subs, "empty")
+    return Region(order, (str(free[0]),), eqs, subs, "interval", interval=(lo, hi))
+
+
+def _clip(poly, c0, cx, cy):
+    """Clip a convex polygon to c0 + cx x + cy y <= 2 (Sutherland-Hodgman, exact)."""
+    out = []
+    n = len(poly)
+    for k in range(n):
+        P, Q = poly[k], poly[(k + 1) % n]
+        fp = c0 + cx * P[0] + cy * P[1] - 2
+        fq = c0 + cx * Q[0] + cy * Q[1] - 2
+        if fp <= 0:
+            out.append(P)
+        if (fp < 0 < fq) or (fq < 0 < fp):
+            s = fp / (fp - fq)
+            out.append((P[0] + s * (Q[0] - P[0]), P[1] + s * (Q[1] - P[1])))
+    dedup = []
+    for p in out:
+        if not dedup or dedup[-1] != p:
+            dedup.append(p)
+    if len(dedup) > 1 and dedup[0] == dedup[-1]:
+        dedup.pop()
+    return dedup
+
+
+def region_2d(name: str = "tan", order: int = 0, params=("u", "v"), box=(-4, 4, -4, 4)):
+    """Exact open convex polygon of ``(u, v)`` where the L = 1 test proves C^order.
+
+    The polygon is clipped to ``box = (xmin, xmax, ymin, ymax)``; edges on the
+    box are not part of the region's boundary.  When the divisibility
+    conditions leave fewer than two free parameters, the result of
+    :func:`region_1d` on the constraint line is returned instead.
+
+    Examples
+    --------
+    >>> r = region_2d("tan", 0)
+    >>> r.kind, r.contains(1, 0), r.contains(0, 1), r.contains(4, 4)
+    ('polygon', True, True, False)
+    """
+    import sympy as sp
+
+    syms, a = affine_family(name, tuple(params))
+    eqs, subs, b = conditions(a, order, list(syms))
+    if subs is None:
+        return Region(order, tuple(params), eqs, {}, "empty")
+    if subs:
+        free = [str(s) for s in syms if s not in subs]
+        line = {str(k): str(v) for k, v in subs.items()}
+        r = region_1d(name, order, params, line=line)
+        r.constraints = eqs + r.constraints
+        r.substitution = {**{sp.Symbol(k): sp.sympify(v) for k, v in line.items()}, **r.substitution}
+        return r
+    halfplanes, edges_expr = [], []
+    for pieces in _parity_pieces(b, list(syms)):
+        for signs in product((1, -1), repeat=len(pieces)):
+            c0 = sum(s * c for s, (c, _) in zip(signs, pieces))
+            cx = sum(s * d[0] for s, (_, d) in zip(signs, pieces))
+            cy = sum(s * d[1] for s, (_, d) in zip(signs, pieces))
+            halfplanes.append((c0, cx, cy))
+    halfplanes = sorted(set(halfplanes))
+    x0, x1, y0, y1 = (Fraction(v) for v in box)
+    poly = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+    for h in halfplanes:
+        poly = _clip(poly, *h)
+        if not poly:
+            break
+    if len(poly) < 3:
+        reg = Region(order, tuple(params), eqs, {}, "empty", box=tuple(box))
+        reg._halfplanes = halfplanes
+        return reg
+    u, v = syms
+    edges = []
+    for h in halfplanes:
+        on = [p for p in poly if h[0] + h[1] * p[0] + h[2] * p[1] == 2]
+        if len(on) >= 2:
+            edges.append(str(sp.Lt(sp.Rational(h[0].numerator, h[0].denominator)
+                                   + sp.Rational(h[1].numerator, h[1].denominator) * u
+                                   + sp.Rational(h[2].numerator, h[2].denominator) * v, 2)))
+    reg = Region(order, tuple(params), eqs, {}, "polygon", vertices=poly, edges=edges, box=tuple(box))
+    reg._halfplanes = halfplanes
+    return reg

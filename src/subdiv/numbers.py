@@ -18,6 +18,7 @@ import math
 import numbers
 import operator
 import re
+import warnings
 from fractions import Fraction
 
 from .errors import ParameterError
@@ -145,7 +146,9 @@ def parse_number(value) -> Fraction | float:
         if exact is not None:
             return exact
         try:
-            tree = ast.parse(value.strip(), mode="eval")
+            with warnings.catch_warnings():  # "1e" would print a SyntaxWarning to stderr
+                warnings.simplefilter("ignore")
+                tree = ast.parse(value.strip(), mode="eval")
         except (SyntaxError, ValueError) as exc:
             raise ParameterError(f"not a number: {value.strip()!r}") from exc
         try:

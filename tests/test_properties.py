@@ -39,6 +39,11 @@ PARAMS = {
     "tan": st.fixed_dictionaries({"u": small_fraction(-1, 2), "v": small_fraction(-1, 2)}),
     "dlg": st.fixed_dictionaries({"w": small_fraction(-1, 1, den=64).filter(lambda w: abs(w) <= F(1, 4))}),
     "bspline": st.fixed_dictionaries({"degree": st.integers(0, 9)}),
+    # normalised weights up to (below) the positivity limit ~0.4005 pi, raw
+    # weights below pi/4 (SPEC section 3); raw mode does not sum to 1.
+    "siddiqi-younis": st.one_of(
+        st.fixed_dictionaries({"alpha": st.floats(0, 1.25)}),
+        st.fixed_dictionaries({"alpha": st.floats(0.01, 0.78), "normalize": st.just(False)})),
 }
 
 

@@ -74,9 +74,10 @@ def run(args):
     options = {"control": args.svg_control}
     if not geo and not _gis_requested(args):
         refined = []
+        # The writers (GeoJSON, SVG) need to know what the curves turned out to be.
+        doc.closed = [(not args.open) if c is None else c for c in doc.closed]
         for pts, closed in zip(doc.curves, doc.closed):
-            refined.append(s.refine(pts, args.levels, closed=(not args.open) if closed is None else closed,
-                                    boundary=args.boundary))
+            refined.append(s.refine(pts, args.levels, closed=closed, boundary=args.boundary))
         write_document(args.output, doc, refined, args.output_format, **options)
         return 0
     if args.boundary is not None:
@@ -106,8 +107,8 @@ def _smooth_curves(args, s, doc):
     fixed = True if args.fixed_ends is None else args.fixed_ends
     refined = []
     with Progress(len(doc.curves), "refine", enabled=False if args.quiet else None) as bar:
+        doc.closed = [(not args.open) if c is None else c for c in doc.closed]
         for k, (pts, closed) in enumerate(zip(doc.curves, doc.closed)):
-            closed = (not args.open) if closed is None else closed
             try:
                 refined.append(smooth_coords(pts, s, args.levels if args.levels is not None else 0, closed=closed,
                                              fixed_ends=fixed, corners=corners, preserve_area=args.preserve_area,

@@ -1,0 +1,327 @@
+"""The playground in a real browser: Playwright driving Debian's Chromium.
+
+No browser is ever downloaded: the tests use /usr/bin/chromium and skip when it
+(or Playwright) is missing, unless SUBDIV_REQUIRE_BROWSER=1 (CI), where that is
+a failure.  Expected point counts come from the refinement size rules
+(closed: n 2^L; open primal with point-reflected ends: n -> 2n - 1 per level),
+expected coordinates from the schemes' defining properties (DLG interpolates).
+Screenshots are written to SUBDIV_SCREENSHOT_DIR when it is set.
+"""
+
+import io
+import json
+import os
+import shutil
+import xml.etree.ElementTree as ET
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+W, H = 800, 600  # the page's world box (x right, y up)
+
+
+def _browser_or_skip():
+    why = None
+    if not os.path.exists(CHROMIUM):
+        why = f"{CHROMIUM} not installed (apt-get install chromium)"
+    else:
+        try:
+            import playwright.sync_api  # noqa: F401
+        except ImportError:
+            why = "playwright not installed (pip install playwright)"
+    if why:
+        if os.environ.get("SUBDIV_REQUIRE_BROWSER") == "1":
+            pytest.fail(f"browser tests required but {why}")
+        pytest.skip(why)
+
+
+@pytest.fixture(scope="module")
+def url():
+    from subdiv.web import start_in_thread
+
+    srv, address = start_in_thread()
+    yield address
+    srv.shutdown()
+    srv.server_close()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    _browser_or_skip()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser, url):
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900}, accept_downloads=True)
+    pg = ctx.new_page()
+    errors = []
+    pg.on("pageerror", lambda e: errors.append(str(e)))
+    pg.goto(url)
+    pg.wait_for_selector("body[data-ready='1']")
+    yield pg
+    ctx.close()
+    assert errors == [], errors  # no JavaScript exceptions in any test
+
+
+# ------------------------------------------------------------------ helpers
+def wait_data(pg, attr, value, selector="#canvas"):
+    pg.wait_for_function("([s, a, v]) => document.querySelector(s).dataset[a] === v", arg=[selector, attr, str(value)],
+                         timeout=15000)
+
+
+def state(pg):
+    return pg.evaluate("() => JSON.parse(JSON.stringify(window.subdivPlayground.state))")
+
+
+def curve(pg, name=None):
+    return pg.evaluate("(n) => { const c = window.subdivPlayground.curves(); "
+                       "return c[n || window.subdivPlayground.state.scheme]; }", name)
+
+
+def screen(pg, wx, wy):
+    """Page coordinates of a world point on the (CSS-scaled) canvas."""
+    box = pg.locator("#canvas").bounding_box()
+    return box["x"] + wx * box["width"] / W, box["y"] + (H - wy) * box["height"] / H
+
+
+def click_world(pg, wx, wy, **kw):
+    pg.mouse.click(*screen(pg, wx, wy), **kw)
+
+
+def settle(pg):
+    """Wait until the page has no refinement in flight and the drawn curve matches the state."""
+    pg.wait_for_function("() => { const s = window.subdivPlayground.state, c = window.subdivPlayground.curves()[s.scheme];"
+                         " return c !== undefined && document.querySelector('#canvas').dataset.curveCount"
+                         " === String(c.points.length); }", timeout=15000)
+
+
+def set_range(pg, selector, value):
+    pg.eval_on_selector(selector, "(el, v) => { el.value = v; el.dispatchEvent(new Event('input')); }", str(value))
+
+
+def shot(pg, tmp_path, name):
+    path = tmp_path / f"{name}.png"
+    pg.screenshot(path=str(path))
+    target = os.environ.get("SUBDIV_SCREENSHOT_DIR")
+    if target:
+        os.makedirs(target, exist_ok=True)
+        shutil.copy(path, os.path.join(target, path.name))
+    return path
+
+
+def canvas_pixels(pg):
+    """The canvas as an (n, 3) array of RGB pixels, as the browser rendered it."""
+    import numpy as np
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(pg.locator("#canvas").screenshot())).convert("RGB")
+    return np.asarray(img, dtype=int).reshape(-1, 3)
+
+
+CURVE_BLUE = (0x1F, 0x5F, 0xBF)
+
+
+def count_near(px, ref, tol=40):
+    import numpy as np
+
+    return int(np.all(np.abs(px - np.array(ref)) <= tol, axis=1).sum())
+
+
+# ------------------------------------------------------------------ tests
+def test_default_page_draws_the_curve_and_shows_the_analysis(page, tmp_path):
+    # Six default points, closed, 5 levels: 6 * 2^5 points.
+    wait_data(page, "curveCount", 6 * 2 ** 5)
+    wait_data(page, "state", "ok", "#analysis")
+    assert page.locator("#status").inner_text() == "192 refined points"
+    # Scheme (5) = tan(u=1, v=0): the paper's C^3 claim, proven by the library's norm test.
+    assert page.locator("#analysis dd[data-key=continuity]").inner_text() == "C^3"
+    assert page.locator("#analysis dd[data-key=interpolating]").inner_text() == "no"
+    assert page.locator("#proof li").count() >= 4
+    px = canvas_pixels(page)
+    background = count_near(px, (255, 255, 255), 0) + count_near(px, (0xEE, 0xF0, 0xF3), 3)  # paper and grid
+    assert len(px) - background > 0.01 * len(px), "canvas looks blank"
+    assert count_near(px, CURVE_BLUE) > 500, "no curve drawn in the curve colour"
+    shot(page, tmp_path, "default")
+
+
+def test_add_drag_and_delete_points(page, tmp_path):
+    page.click("#clear")
+    wait_data(page, "controlCount", 0)
+    assert page.locator("#status").inner_text() == "click on the canvas to add control points"
+    pts = [(150, 150), (400, 100), (650, 200), (550, 450), (250, 480)]
+    for x, y in pts:
+        click_world(page, x, y)
+    wait_data(page, "controlCount", 5)
+    wait_data(page, "curveCount", 5 * 2 ** 5)
+    got = state(page)["points"]
+    assert [[round(c) for c in p] for p in got] == [list(p) for p in pts]
+    before = curve(page)["points"]
+
+    # Drag point 1 from (400, 100) to (420, 300).
+    page.mouse.move(*screen(page, 400, 100))
+    page.mouse.down()
+    for k in range(1, 6):
+        page.mouse.move(*screen(page, 400 + 4 * k, 100 + 40 * k))
+    page.mouse.up()
+    settle(page)
+    moved = state(page)["points"][1]
+    assert moved == pytest.approx([420, 300], abs=1.0)
+    assert curve(page)["points"] != before
+    shot(page, tmp_path, "dragged")
+
+    # Delete: double-click, right-click, and Delete on the selected point.
+    page.mouse.dblclick(*screen(page, 420, 300))
+    wait_data(page, "controlCount", 4)
+    click_world(page, 150, 150, button="right")
+    wait_data(page, "controlCount", 3)
+    click_world(page, 650, 200)  # selects the existing point
+    page.keyboard.press("Delete")
+    wait_data(page, "controlCount", 2)
+    assert [[round(c) for c in p] for p in state(page)["points"]] == [[550, 450], [250, 480]]
+    # Two points cannot make a closed tan curve: the library's message is shown, not a broken drawing.
+    page.wait_for_function("() => document.querySelector('#status').classList.contains('error')")
+    assert "too few points" in page.locator("#status").inner_text()
+
+    # Shift-click inserts on the nearest edge instead of appending.
+    click_world(page, 400, 300)
+    page.keyboard.down("Shift")
+    click_world(page, 400, 465)
+    page.keyboard.up("Shift")
+    wait_data(page, "controlCount", 4)
+    assert [round(c) for c in state(page)["points"][1]] == [400, 465]
+
+
+def test_scheme_parameters_levels_and_open_curves(page, tmp_path):
+    page.select_option("#scheme", "dlg")
+    wait_data(page, "scheme", "dlg", "#analysis")
+    wait_data(page, "state", "ok", "#analysis")
+    assert page.locator("#analysis dd[data-key=interpolating]").inner_text() == "yes"
+    # DLG with tension 1/16 reproduces cubics (Dyn, Levin & Gregory 1987).
+    assert page.locator("#analysis dd[data-key=reproduction_degree]").inner_text() == "3"
+
+    page.fill("#param-w", "0.1")
+    page.dispatch_event("#param-w", "change")
+    wait_data(page, "curveCount", 6 * 2 ** 5)
+    page.wait_for_function("() => location.hash.includes('p.w=0.1')")
+    assert page.locator("#slider-w").input_value() == "0.1"
+    settle(page)
+    # Interpolating scheme: every 2^L-th refined point is a control point (primal, output 0 at p_0).
+    ctrl = state(page)["points"]
+    out = curve(page)["points"]
+    for i, p in enumerate(ctrl):
+        assert out[i * 32] == pytest.approx(p, abs=1e-9)
+
+    set_range(page, "#levels", 3)
+    wait_data(page, "curveCount", 6 * 2 ** 3)
+    assert page.locator("#levels-value").inner_text() == "3"
+    page.uncheck("#closed")
+    n = 6
+    for _ in range(3):
+        n = 2 * n - 1  # open, primal, ends pinned by point reflection
+    wait_data(page, "curveCount", n)
+    out = curve(page)["points"]
+    assert out[0] == pytest.approx(ctrl[0]) and out[-1] == pytest.approx(ctrl[-1])
+
+    # A slider move sends its decimal text: the analysis sees the exact value 3/50.
+    set_range(page, "#slider-w", 0.06)
+    page.wait_for_function("() => location.hash.includes('p.w=0.06')")
+    assert page.locator("#param-w").input_value() == "0.06"
+    shot(page, tmp_path, "dlg_open")
+
+
+def test_overlay_comb_and_shape_panel(page, tmp_path):
+    page.click("#clear")
+    for x, y in [(100, 100), (220, 160), (340, 280), (460, 340), (580, 460), (700, 520)]:
+        click_world(page, x, y)  # increasing data, step ratios 1 and 2
+    page.uncheck("#closed")
+    page.check("input[data-overlay='chaikin']")
+    page.check("input[data-overlay='bspline']")
+    page.check("#show-comb")
+    page.wait_for_function("() => { const c = window.subdivPlayground.curves();"
+                           " return c.chaikin && c.bspline && c.chaikin.points.length > 0 && c.tan.curvature; }")
+    assert "chaikin" in page.locator("#legend").inner_text() and "bspline" in page.locator("#legend").inner_text()
+    main = curve(page)
+    assert len(main["curvature"]) == len(main["points"]) and main["curvature"][0] is None  # open: no ends
+    page.wait_for_function("() => document.querySelector('#shape').dataset.monotone === 'true'")
+    assert "condition holds: data strictly increasing, Q^0 = 2" in page.locator("#shape").inner_text()
+    px = canvas_pixels(page)
+    assert count_near(px, (0xD9, 0x48, 0x0F)) > 100, "chaikin overlay not visible"
+    shot(page, tmp_path, "overlay_comb")
+
+
+def test_shareable_url_restores_the_state(page, browser):
+    page.select_option("#scheme", "tan")
+    page.fill("#param-v", "1/2")
+    page.dispatch_event("#param-v", "change")
+    set_range(page, "#levels", 4)
+    page.check("input[data-overlay='dfh']")
+    click_world(page, 700, 550)
+    page.wait_for_function("() => location.hash.includes('levels=4') && location.hash.includes('p.v=1%2F2')"
+                           " && location.hash.includes('overlay=dfh')")
+    settle(page)
+    link = page.evaluate("() => location.href")
+    assert page.locator("#share-url").input_value() == link
+    original = state(page)
+
+    ctx = browser.new_context()
+    other = ctx.new_page()
+    other.goto(link)
+    other.wait_for_selector("body[data-ready='1']")
+    settle(other)
+    restored = state(other)
+    for key in ("scheme", "params", "levels", "closed", "overlays", "points"):
+        assert restored[key] == original[key], key
+    assert other.locator("#param-v").input_value() == "1/2"
+    assert other.locator("#canvas").get_attribute("data-curve-count") == str(7 * 2 ** 4)
+    ctx.close()
+
+
+def test_exports(page, tmp_path):
+    from subdiv.io import read_document
+
+    wait_data(page, "curveCount", 192)
+    files = {}
+    for button in ("export-csv", "export-json", "export-svg", "export-png"):
+        with page.expect_download() as info:
+            page.click("#" + button)
+        path = tmp_path / info.value.suggested_filename
+        info.value.save_as(str(path))
+        files[button] = path
+    assert files["export-csv"].name == "tan-curve.csv"
+    doc = read_document(str(files["export-csv"]))  # the CLI's own reader takes the export back
+    assert doc.curves[0].shape == (192, 2)
+    assert doc.curves[0].tolist() == curve(page)["points"]  # JS and Python both print shortest round-trip floats
+    doc = read_document(str(files["export-json"]))
+    assert doc.curves[0].shape == (192, 2) and doc.closed == [True]
+    meta = json.loads(files["export-json"].read_text())
+    assert meta["scheme"] == "tan" and meta["levels"] == 5 and len(meta["control_points"]) == 6
+    root = ET.parse(files["export-svg"]).getroot()
+    assert root.tag == "{http://www.w3.org/2000/svg}svg"
+    polys = root.findall("{http://www.w3.org/2000/svg}polygon")
+    assert len(polys[0].get("points").split()) == 192  # the refined curve
+    assert files["export-png"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_analysis_unavailable_and_errors_are_shown(page):
+    page.route("**/api/analyze", lambda route: route.fulfill(
+        status=200, content_type="application/json",
+        body=json.dumps({"scheme": "tan", "params": {}, "analysis": None, "shape": None,
+                         "unavailable": ["analysis unavailable: no module named subdiv.analysis"]})))
+    page.select_option("#scheme", "dfh")
+    wait_data(page, "state", "unavailable", "#analysis")
+    assert page.locator("#analysis-summary").inner_text() == "analysis unavailable: no module named subdiv.analysis"
+    settle(page)  # refinement still works without the analysis
+    page.unroute("**/api/analyze")
+    page.route("**/api/analyze", lambda route: route.fulfill(
+        status=400, content_type="application/json", body=json.dumps({"error": "parameter 'w' is bad", "status": 400})))
+    page.select_option("#scheme", "dlg")
+    wait_data(page, "state", "error", "#analysis")
+    assert page.locator("#analysis-summary").inner_text() == "parameter 'w' is bad"

@@ -1,0 +1,231 @@
+"""Fuzzing of every parser: numbers, masks, scheme parameters, points and file formats.
+
+The contract under test: every input either works (and the result is sane)
+or raises a :class:`~subdiv.errors.SubdivError` whose message is one
+non-empty line.  Any other exception, or a call that runs over its time
+budget, is a bug; the inputs found so far live in ``tests/fuzz_corpus/``.
+Deterministic in CI; ``SUBDIV_FUZZ=long`` runs many more examples.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import signal
+import string
+from fractions import Fraction as F
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import subdiv
+from subdiv.catalog.custom import parse_mask_text
+from subdiv.engine.validate import as_points
+from subdiv.errors import SubdivError
+from subdiv.io.formats import FORMATS, _discover
+from subdiv.mask import MAX_INDEX
+from subdiv.numbers import parse_number
+
+LONG = os.environ.get("SUBDIV_FUZZ", "").lower() == "long"
+FUZZ = settings(max_examples=3000 if LONG else 150, derandomize=not LONG, deadline=None,
+                database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+BUDGET = 10  # seconds per call: generous for a 2-core CI box, tiny next to a hang
+
+
+class Hang(Exception):
+    pass
+
+
+@contextlib.contextmanager
+def time_budget(seconds=BUDGET):
+    def fire(*_):
+        raise Hang(f"call did not return within {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, fire)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def attempt(fn, *args, **kwargs):
+    """``("ok", result)`` or ``("error", exc)`` for a SubdivError; anything else fails the test."""
+    with time_budget():
+        try:
+            return "ok", fn(*args, **kwargs)
+        except SubdivError as exc:
+            msg = str(exc)
+            assert msg.strip(), f"{type(exc).__name__} with an empty message"
+            assert "\n" not in msg, f"multi-line message: {msg!r}"
+            return "error", exc
+
+
+# -- numbers ------------------------------------------------------------------------
+NUMBER_PIECES = st.sampled_from(["1", "2", "16", "0", "9", ".", "e", "E", "-", "+", "/", "*", "**", "(",
+                                 ")", " ", "pi", "tau", "e", "sqrt(", "sin(", "log(", "exp(", "abs(",
+                                 "1e999", "10**64", "_", "j", "nan", "inf", ",", "x", "__import__"])
+number_texts = st.one_of(st.text(max_size=40), st.lists(NUMBER_PIECES, max_size=14).map("".join))
+
+
+@FUZZ
+@given(number_texts)
+def test_parse_number_works_or_says_why(text):
+    status, value = attempt(parse_number, text)
+    if status == "ok":
+        assert isinstance(value, (F, float))
+        assert isinstance(value, F) or math.isfinite(value)
+
+
+@FUZZ
+@given(st.fractions(max_denominator=10 ** 6))
+def test_parse_number_exact_on_fraction_text(x):
+    assert parse_number(str(x)) == x
+
+
+@FUZZ
+@given(st.floats(allow_nan=False, allow_infinity=False))
+def test_parse_number_keeps_decimal_text_exact(x):
+    # repr is the shortest decimal that round-trips; as text it means that decimal.
+    assert parse_number(repr(x)) == F(repr(x))
+
+
+# -- masks ----------------------------------------------------------------------------
+MASK_PIECES = st.sampled_from(["1", "-1", "3/4", "1/16", "0", "0.5", "pi", ",", " ", "@", "-2", "7",
+                               "99999999999999999999", "even:", "odd:", ";", ":", "1e999", "x", "@@"])
+mask_texts = st.one_of(st.text(max_size=40), st.lists(MASK_PIECES, max_size=16).map("".join))
+
+
+@FUZZ
+@given(mask_texts)
+def test_mask_text_works_or_says_why(text):
+    status, m = attempt(parse_mask_text, text)
+    if status == "ok":
+        assert len(m) >= 1 and m.coeffs[0] != 0 and m.coeffs[-1] != 0
+        assert max(abs(m.start), abs(m.end)) <= MAX_INDEX
+
+
+@FUZZ
+@given(st.lists(st.fractions(max_denominator=64), min_size=1, max_size=12), st.integers(-MAX_INDEX, MAX_INDEX - 12))
+def test_mask_text_round_trip(coeffs, start):
+    text = ", ".join(str(c) for c in coeffs) + f" @ {start}"
+    status, m = attempt(parse_mask_text, text)
+    if not any(coeffs):
+        assert status == "error" and "empty" in str(m)
+        return
+    lo = next(i for i, c in enumerate(coeffs) if c)
+    hi = max(i for i, c in enumerate(coeffs) if c)
+    assert status == "ok"
+    assert m.start == start + lo and list(m.coeffs) == coeffs[lo:hi + 1]
+
+
+# -- scheme parameters, then one refinement with what was accepted ---------------------
+PARAM_VALUES = st.one_of(number_texts, st.integers(-10 ** 30, 10 ** 30), st.floats(), st.booleans(),
+                         st.none(), st.fractions(), st.sampled_from(["true", "no", "3", "64", "65", "pi/6"]))
+SQUARE = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 2], [-1, 1]], float)
+
+
+@FUZZ
+@given(st.sampled_from(sorted(s["name"] for s in subdiv.schemes())), st.data())
+def test_scheme_parameters_work_or_say_why(name, data):
+    spec = subdiv.registry.spec(name)
+    names = [p.name for p in spec.params] + ["bogus"]
+    keys = data.draw(st.lists(st.sampled_from(names), unique=True, max_size=3))
+    params = {k: data.draw(PARAM_VALUES) for k in keys}
+    status, s = attempt(subdiv.scheme, name, **params)
+    if status == "ok":
+        closed = data.draw(st.booleans())
+        attempt(s.refine, SQUARE, data.draw(st.integers(0, 3)), closed=closed)
+
+
+# -- points handed to the engine ----------------------------------------------------------
+COORDS = st.one_of(st.integers(-10 ** 400, 10 ** 400), st.floats(), st.booleans(), st.none(),
+                   st.text(max_size=3), st.complex_numbers(max_magnitude=10), st.fractions())
+POINTS = st.one_of(st.recursive(COORDS, lambda inner: st.lists(inner, max_size=5), max_leaves=30),
+                   st.lists(st.lists(COORDS, min_size=2, max_size=2), max_size=8))
+
+
+@FUZZ
+@given(POINTS)
+def test_points_validation(pts):
+    status, got = attempt(as_points, pts)
+    if status == "ok":
+        arr, flat = got
+        assert arr.dtype == np.float64 and arr.ndim == 2 and np.isfinite(arr).all() and len(arr) > 0
+        attempt(subdiv.scheme("dlg").refine, pts, 1, closed=False)
+
+
+# -- file formats ------------------------------------------------------------------------
+_discover()
+READERS = sorted(ext for ext, f in FORMATS.items() if f.read is not None)
+CSV_ALPHABET = string.digits + ".,-+eE \n\t#\"';abinfNA\r"
+
+
+def json_values():
+    scalars = st.one_of(st.none(), st.booleans(), st.integers(-10 ** 20, 10 ** 20),
+                        st.floats(allow_nan=False, allow_infinity=False), st.text(max_size=6))
+    return st.recursive(scalars, lambda inner: st.one_of(
+        st.lists(inner, max_size=5),
+        st.dictionaries(st.sampled_from(["points", "closed", "type", "coordinates", "features",
+                                         "geometry", "geometries", "properties", "x"]), inner, max_size=4)),
+        max_leaves=25)
+
+
+def geojson_like():
+    coords = st.lists(st.lists(st.one_of(st.integers(-5, 5), st.floats(-1e3, 1e3)), min_size=1, max_size=4),
+                      max_size=6)
+    geom = st.fixed_dictionaries({
+        "type": st.sampled_from(["Point", "LineString", "Polygon", "MultiLineString", "MultiPolygon",
+                                 "GeometryCollection", "Feature", "Bogus"]),
+        "coordinates": st.one_of(coords, st.lists(coords, max_size=3), st.lists(st.lists(coords, max_size=2),
+                                                                                max_size=2))})
+    feature = st.fixed_dictionaries({"type": st.just("Feature"), "geometry": st.one_of(geom, st.none()),
+                                     "properties": st.one_of(st.none(), st.dictionaries(st.text(max_size=3),
+                                                                                        st.integers()))})
+    return st.one_of(geom, feature, st.fixed_dictionaries({"type": st.just("FeatureCollection"),
+                                                           "features": st.lists(feature, max_size=3)}))
+
+
+file_texts = st.one_of(
+    st.text(max_size=200),
+    st.text(alphabet=CSV_ALPHABET, max_size=200),
+    json_values().map(json.dumps),
+    geojson_like().map(json.dumps),
+    st.lists(geojson_like().map(json.dumps), max_size=3).map("\n".join),
+    st.sampled_from(["[[" + "9" * 5000 + ", 1]]", "[[1e400, 1]]", "[" * 100000, '{"points": [[1,2]]}',
+                     "1e999999999,2\n"]),
+)
+
+
+# Open bugs in other owners' readers, replayed as strict xfails by test_fuzz_corpus.py;
+# skipped here so that the rest of each reader's input space stays covered.
+OPEN = {ext: "9" * 4301 for ext in READERS if FORMATS[ext].name.startswith("geojson")}
+
+
+@pytest.mark.parametrize("ext", READERS)
+@FUZZ
+@given(file_texts)
+def test_readers_work_or_say_why(ext, text):
+    assume(ext not in OPEN or OPEN[ext] not in text)  # corpus: geojson_int_over_digit_limit
+    status, doc = attempt(FORMATS[ext].read, text, f"input{ext}")
+    if status == "ok":
+        assert len(doc.curves) == len(doc.closed)
+        for c in doc.curves:
+            c = np.asarray(c, dtype=float)
+            assert c.ndim == 2 and len(c) > 0 and np.isfinite(c).all()
+
+
+@FUZZ
+@given(st.lists(st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=2, max_size=2),
+                min_size=1, max_size=20))
+def test_csv_and_json_round_trip_exactly(rows):
+    arr = np.array(rows, dtype=float)
+    for ext in (".csv", ".json"):
+        fmt = FORMATS[ext]
+        doc = fmt.read(fmt.write(subdiv.io.Document([arr], [None]), [arr], {}), "x" + ext)
+        assert np.array_equal(doc.curves[0], arr)

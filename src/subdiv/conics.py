@@ -34,7 +34,7 @@ import numpy as np
 from .errors import ParameterError, PointsError
 
 __all__ = ["circle_alpha", "level_factor", "radius_factor", "regular_polygon", "circle_polygon",
-           "ellipse_polygon", "conic_scheme", "reproduction_errors", "HARMONICS"]
+           "ellipse_polygon", "conic_scheme", "start_phase", "reproduction_errors", "HARMONICS"]
 
 HARMONICS = (1, 2)
 MIN_SIDES = 5  # a closed curve needs at least the rule width (5) points
@@ -227,6 +227,25 @@ def ellipse_polygon(sides: int, semi_axes=(1.0, 1.0), center=(0.0, 0.0), rotatio
     c, s = math.cos(rot), math.sin(rot)
     A = np.array([[c * a, -s * b], [s * a, c * b]])
     return _point(center, "center") + unit @ A.T
+
+
+def start_phase(sides: int, levels: int) -> float:
+    """Phase of the polygon whose refined point 0 after ``levels`` steps is at angle 0.
+
+    Each step puts output ``j`` at angle ``(j - 1/2) theta_{k+1}`` relative
+    to the old point 0 (the mask centre is 1/2), so point 0 turns back by
+    ``sum_{k=1..K} theta_k / 2 = (pi/N)(1 - 2^-K)``; starting the polygon that
+    much ahead puts it at angle 0.  ``levels=None``: the limit, ``pi/N``.
+
+    Examples
+    --------
+    >>> import math, numpy as np
+    >>> Q = conic_scheme(6).refine(regular_polygon(6, phase=start_phase(6, 3)), 3)
+    >>> abs(math.atan2(Q[0, 1], Q[0, 0])) < 1e-15
+    True
+    """
+    n = _sides(sides)
+    return math.pi / n if levels is None else math.pi / n * (1 - math.ldexp(1.0, -int(levels)))
 
 
 def conic_scheme(sides: int, harmonic: int = 1):

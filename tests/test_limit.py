@@ -1,0 +1,94 @@
+"""Limit evaluation at dyadic parameters vs full refinement and closed forms."""
+
+from fractions import Fraction as F
+
+import numpy as np
+import pytest
+
+import subdiv
+from subdiv import ParameterError, PointsError
+from subdiv.limit import evaluate, limit_points
+
+
+def cubic_bspline_curve(p, t):
+    """Uniform cubic B-spline, control point m at t = m (closed): textbook basis polynomials."""
+    n = len(p)
+    j = np.floor(t).astype(int)
+    u = t - j
+    b = [(1 - u) ** 3 / 6, (3 * u ** 3 - 6 * u ** 2 + 4) / 6, (-3 * u ** 3 + 3 * u ** 2 + 3 * u + 1) / 6, u ** 3 / 6]
+    db = [-(1 - u) ** 2 / 2, (9 * u ** 2 - 12 * u) / 6, (-9 * u ** 2 + 6 * u + 3) / 6, u ** 2 / 2]
+    f = sum(bk[:, None] * p[(j - 1 + k) % n] for k, bk in enumerate(b))
+    df = sum(bk[:, None] * p[(j - 1 + k) % n] for k, bk in enumerate(db))
+    return f, df
+
+
+def test_cubic_bspline_closed_form():
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(9, 3))
+    t = np.array([k / 2 ** 10 for k in range(0, 9 * 2 ** 10, 37)])
+    f, df = evaluate(p, "bspline", t, derivative=True)
+    g, dg = cubic_bspline_curve(p, t)
+    assert np.abs(f - g).max() < 1e-12
+    assert np.abs(df - dg).max() < 1e-11
+
+
+def test_interpolating_scheme_equals_refined_points():
+    rng = np.random.default_rng(1)
+    p = rng.normal(size=(11, 2))
+    K = 9
+    out = subdiv.scheme("dlg").refine(p, levels=K)
+    t = np.arange(len(out)) / 2 ** K
+    assert np.abs(evaluate(p, "dlg", t) - out).max() < 1e-12
+
+
+@pytest.mark.parametrize("name", ["dfh", "tan4", "chaikin", "siddiqi-ahmad", "cao-tan"])
+def test_agrees_with_full_refinement_plus_limit_stencil(name):
+    # Full refinement (engine) to level K, then the exact limit-position stencil of the analysis report
+    s = subdiv.scheme(name)
+    rng = np.random.default_rng(2)
+    p = rng.normal(size=(13, 2))
+    K = 7
+    out = s.refine(p, levels=K)
+    stencil = {int(k): float(F(v)) for k, v in subdiv.analyze(name)["limit_position"].items()}
+    N = len(out)
+    want = sum(w * out[(np.arange(N) + r) % N] for r, w in stencil.items())
+    m = s.mask()
+    c = F(m.start + m.end, 2)
+    t = [(F(i) - c * (2 ** K - 1)) / 2 ** K for i in range(N)]
+    assert np.abs(evaluate(p, s, t) - want).max() < 1e-12
+
+
+def test_tangents_match_refinement_differences():
+    rng = np.random.default_rng(4)
+    p = rng.normal(size=(10, 2))
+    K = 10
+    out = subdiv.scheme("dlg").refine(p, levels=K)
+    _, d = evaluate(p, "dlg", [3.0], derivative=True)
+    i = 3 * 2 ** K
+    fd = (out[i + 1] - out[i - 1]) * 2 ** K / 2
+    assert np.abs(d[0] - fd).max() < 1e-4
+
+
+def test_scalar_fraction_and_flat_input():
+    p = [0.0, 6.0, 6.0, 0.0]
+    # weights 1/48, 23/48, 23/48, 1/48 on p_{-1}, p_0, p_1, p_2 at the half-knot
+    assert evaluate(p, "bspline", F(1, 2)) == pytest.approx((0 + 0 + 6 * 23 + 6) / 48)
+    assert evaluate(p, "bspline", 0.5) == pytest.approx((0 + 0 + 6 * 23 + 6) / 48)
+    assert limit_points(p, "bspline").shape == (4,)
+
+
+def test_open_curve_and_errors():
+    p = np.arange(20.0)[:, None] * [1.0, 2.0]
+    assert evaluate(p, "dfh", [10.0], closed=False)[0] == pytest.approx([10.0, 20.0])  # linear reproduction
+    with pytest.raises(PointsError, match="needs control points"):
+        evaluate(p, "dfh", [0.5], closed=False)
+    with pytest.raises(ParameterError, match="not a dyadic rational"):
+        evaluate(p, "dlg", F(1, 3))
+    with pytest.raises(ParameterError, match="tangents need a C\\^1 scheme"):
+        evaluate(p, subdiv.scheme("bspline", degree=1), [1.0], derivative=True)
+    with pytest.raises(ParameterError, match="convergence is not proven"):
+        evaluate(p, subdiv.scheme("custom", mask="1,1,1"), [1.0])
+    with pytest.raises(PointsError, match="at least 3 points"):
+        evaluate([[0, 0], [1, 1]], "dlg", [0.5])
+    with pytest.raises(ParameterError, match="not a finite number"):
+        evaluate(p, "dlg", ["x"])

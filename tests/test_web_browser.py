@@ -252,9 +252,21 @@ def test_overlay_comb_and_shape_panel(page, tmp_path):
     assert len(main["curvature"]) == len(main["points"]) and main["curvature"][0] is None  # open: no ends
     page.wait_for_function("() => document.querySelector('#shape').dataset.monotone === 'true'")
     assert "condition holds: data strictly increasing, Q^0 = 2" in page.locator("#shape").inner_text()
-    px = canvas_pixels(page)
-    assert count_near(px, (0xD9, 0x48, 0x0F)) > 100, "chaikin overlay not visible"
     shot(page, tmp_path, "overlay_comb")
+    # On a closed quadrilateral Chaikin's curve runs well inside the main one: its colour must show.
+    page.uncheck("input[data-overlay='bspline']")
+    page.click("#clear")
+    for x, y in [(150, 100), (650, 120), (700, 450), (250, 520)]:
+        click_world(page, x, y)
+    page.check("#closed")
+    page.wait_for_function("() => { const s = window.subdivPlayground.state, c = window.subdivPlayground.curves();"
+                           " return s.closed && !c.bspline && c.chaikin && c.chaikin.points.length === 128; }")
+    settle(page)
+    colour = page.evaluate("() => window.subdivPlayground.colorOf('chaikin')")
+    assert page.locator("#legend span[data-color]").nth(1).get_attribute("data-color") == colour
+    rgb = tuple(int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    shot(page, tmp_path, "overlay_closed")
+    assert count_near(canvas_pixels(page), rgb, 30) > 100, "chaikin overlay not visible"
 
 
 def test_shareable_url_restores_the_state(page, browser):

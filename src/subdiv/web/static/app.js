@@ -153,7 +153,8 @@ function draw() {
 }
 
 function colorOf(name) {
-  const i = state.overlays.indexOf(name);
+  // Fixed per scheme (its registry position), so a scheme keeps its colour as overlays come and go.
+  const i = registry.findIndex(s => s.name === name);
   return PALETTE[(i < 0 ? 0 : i) % PALETTE.length];
 }
 
@@ -167,6 +168,7 @@ function drawLegend() {
   });
   for (const [label, color] of items) {
     const span = document.createElement("span");
+    span.dataset.color = color;
     const sw = document.createElement("span");
     sw.className = "swatch"; sw.style.background = color;
     span.append(sw, label);
@@ -249,7 +251,8 @@ function renderAnalysis(r) {
     for (const [label, key] of SUMMARY) if (key in a) row(label, fmt(a[key]), key);
     if (a.holder) {
       const num = x => typeof x === "number" ? x.toFixed(4) : fmt(x);
-      row("Hölder exponent", `${num(a.holder.lower)} … ${num(a.holder.upper)} (${a.holder.arithmetic} estimate)`, "holder");
+      const h = a.holder, range = h.lower === h.upper ? num(h.lower) : `${num(h.lower)} … ${num(h.upper)}`;
+      row("Hölder exponent", `${range} (${h.arithmetic} estimate)`, "holder");
     }
     if (a.asymptotic_equivalence) {
       const e = a.asymptotic_equivalence;
@@ -597,5 +600,5 @@ async function init() {
 }
 
 // For tests and the console: the page's state, read-only by convention.
-window.subdivPlayground = {state, curves: () => curves, svgText};
+window.subdivPlayground = {state, curves: () => curves, svgText, colorOf};
 init();

@@ -9,7 +9,7 @@ import subdiv
 from subdiv.errors import ParameterError
 from subdiv.surface import refine
 from subdiv.surface.factors import circle_factors
-from subdiv.surface.revolution import (cylinder, cylinder_distance, polygon_alpha, revolve, torus,
+from subdiv.surface.revolution import (cylinder, cylinder_distance, factors, polygon_alpha, revolve, torus,
                                        torus_distance, trig_scheme)
 
 trimesh = pytest.importorskip("trimesh")
@@ -44,6 +44,20 @@ def test_factors_match_the_weight_formula(N, normalize):
     lam = [factor_by_formula(N, k, normalize) for k in range(4)]
     assert f == pytest.approx(math.prod(x for x, _ in lam), rel=1e-12)
     assert c == pytest.approx(math.prod(y for _, y in lam), rel=1e-12)
+
+
+@pytest.mark.parametrize("N", [5, 6, 9, 24])
+@pytest.mark.parametrize("levels", [0, 3, None])
+def test_design_factors_agree_with_the_engine_measurement(N, levels):
+    # Two methods for one number: the closed form of subdiv.conics that the
+    # designs use (normalised weights) and the engine run on a unit arc.
+    closed_form, one = factors(N, levels)
+    measured, c = circle_factors(trig_scheme(N), N, levels)
+    assert one == 1.0 and c == pytest.approx(1.0, abs=1e-14)
+    assert closed_form == pytest.approx(measured, rel=1e-13)
+    if levels is not None:
+        expected = math.prod(factor_by_formula(N, k, True)[0] for k in range(levels))
+        assert closed_form == pytest.approx(expected, rel=1e-12)
 
 
 def test_hexagon_factor_closed_form():

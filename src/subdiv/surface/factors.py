@@ -9,6 +9,10 @@ weights are used).  Both factors are read off the engine applied to a few
 points of a unit arc at the level's own spacing, so they are the factors of
 exactly the arithmetic that refines the user's grid, for any number of
 levels, in O(levels) work -- no 2^k-point polygon is ever built.
+
+:mod:`subdiv.conics` has the closed form of the normalised scheme's factor;
+this measurement is what the designs use for the raw weights, which have
+none there, and the tests compare the two.
 """
 
 from __future__ import annotations

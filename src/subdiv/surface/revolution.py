@@ -10,7 +10,9 @@ by the constant factor ``C_u``; the v step acts on the profile
 ``(rho_j, z_j)``.  Dividing the control profile by these factors makes the
 refined grid lie exactly on the surface of revolution of the refined
 profile.  The factors differ per direction (they depend on N) -- that is
-the compensation the design needs; :mod:`.factors` measures them.
+the compensation the design needs.  :mod:`subdiv.conics` gives them in
+closed form for normalised weights; for raw weights :mod:`.factors`
+measures them with the engine.
 
 A torus is the revolution of a circle profile (itself compensated with the
 v factors), a cylinder the revolution of a straight segment.
@@ -28,7 +30,7 @@ from ..errors import ParameterError
 from ..scheme import Scheme
 from .factors import circle_factors
 
-__all__ = ["Design", "polygon_alpha", "trig_scheme", "revolve", "torus", "cylinder",
+__all__ = ["Design", "polygon_alpha", "trig_scheme", "factors", "revolve", "torus", "cylinder",
            "torus_distance", "cylinder_distance"]
 
 SCHEME = "siddiqi-younis"
@@ -58,16 +60,16 @@ class Design:
 def polygon_alpha(sides: int) -> float:
     """The Siddiqi-Younis ``alpha`` under which a regular ``sides``-gon refines to a circle.
 
-    The order-5 trigonometric splines with knot spacing ``h`` span
-    ``1, cos 2x, sin 2x, cos 4x, sin 4x``; the vertices ``e^{i j 2 pi/N}`` are
-    the samples of ``e^{2ix}`` at the knots ``x = j h`` when ``h = pi/N``.
+    ``pi / sides``: :func:`subdiv.conics.circle_alpha` (harmonic 1).
 
     Examples
     --------
     >>> polygon_alpha(6) == math.pi / 6
     True
     """
-    return math.pi / _sides(sides, "sides")
+    from ..conics import circle_alpha
+
+    return circle_alpha(_sides(sides, "sides"))
 
 
 def _sides(n, what) -> int:
@@ -83,6 +85,27 @@ def trig_scheme(sides: int, normalize: bool = True) -> Scheme:
     from ..registry import scheme
 
     return scheme(SCHEME, alpha=polygon_alpha(sides), normalize=normalize)
+
+
+def factors(sides: int, levels, normalize: bool = True) -> tuple:
+    """``(radius factor, constant factor)`` of ``levels`` steps (``None``: the limit) on a regular ``sides``-gon.
+
+    Normalised weights: the closed form of :func:`subdiv.conics.radius_factor`
+    and a constant factor of exactly 1.  Raw weights have no closed form
+    there; they are measured with the engine (:mod:`.factors`).
+
+    Examples
+    --------
+    >>> f, c = factors(6, 1)
+    >>> round(f, 12), c
+    (0.76980035892, 1.0)
+    """
+    n = _sides(sides, "sides")
+    if normalize:
+        from ..conics import radius_factor
+
+        return radius_factor(n, levels=levels), 1.0
+    return circle_factors(trig_scheme(n, False), n, levels)
 
 
 def _positive(x, what) -> float:
@@ -149,7 +172,7 @@ def revolve(profile, sides: int, levels, scheme_v, closed_v: bool = False, norma
     n = _sides(sides, "sides")
     levels = _levels(levels)
     su = trig_scheme(n, normalize)
-    f_u, c_u = circle_factors(su, n, levels)
+    f_u, c_u = factors(n, levels, normalize)
     phi = 2 * np.pi * np.arange(n) / n
     grid = np.empty((n, len(rho), 3))
     grid[..., 0] = np.cos(phi)[:, None] * (rho / f_u)[None]
@@ -207,7 +230,7 @@ def torus(major, minor, sides=(24, 16), levels=4, normalize: bool = True) -> Des
     nv = _sides(nv, "sides around the tube")
     levels = _levels(levels)
     sv = trig_scheme(nv, normalize)
-    f_v, c_v = circle_factors(sv, nv, levels)
+    f_v, c_v = factors(nv, levels, normalize)
     theta = 2 * np.pi * np.arange(nv) / nv
     profile = np.stack([R / c_v + (r / f_v) * np.cos(theta), (r / f_v) * np.sin(theta)], axis=1)
     return revolve(profile, nu, levels, sv, closed_v=True, normalize=normalize)

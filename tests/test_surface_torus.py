@@ -9,7 +9,7 @@ import subdiv
 from subdiv.errors import ParameterError
 from subdiv.surface import refine
 from subdiv.surface.factors import circle_factors
-from subdiv.surface.revolution import (cylinder, cylinder_distance, factors, polygon_alpha, revolve, torus,
+from subdiv.surface.revolution import (conic_revolution, cylinder, cylinder_distance, factors, polygon_alpha, revolve, torus,
                                        torus_distance, trig_scheme)
 
 trimesh = pytest.importorskip("trimesh")
@@ -112,6 +112,18 @@ def test_elliptic_tube_by_revolve():
     g = d.refine()
     rho, z = np.hypot(g[..., 0], g[..., 1]), g[..., 2]
     assert np.abs(((rho - R) / a) ** 2 + (z / b) ** 2 - 1).max() < 1e-12
+
+
+@pytest.mark.parametrize("levels", [2, 5])
+def test_tilted_ellipse_revolution(levels):
+    c0, a, b, rot = (4.0, -1.0), 1.2, 0.5, 0.7
+    g = conic_revolution(c0, (a, b), rot, (9, 8), levels).refine()
+    rho, z = np.hypot(g[..., 0], g[..., 1]) - c0[0], g[..., 2] - c0[1]
+    u = (math.cos(rot) * rho + math.sin(rot) * z) / a
+    v = (-math.sin(rot) * rho + math.cos(rot) * z) / b
+    assert np.abs(u ** 2 + v ** 2 - 1).max() < 1e-12
+    with pytest.raises(ParameterError, match="the ellipse reaches rho = -0.2 <= 0"):
+        conic_revolution((1.0, 0.0), (1.2, 0.5), 0.0)
 
 
 def test_cylinder_exact_with_pinned_ends():

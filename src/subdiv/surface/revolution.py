@@ -30,7 +30,7 @@ from ..errors import ParameterError
 from ..scheme import Scheme
 from .factors import circle_factors
 
-__all__ = ["Design", "polygon_alpha", "trig_scheme", "factors", "revolve", "torus", "cylinder",
+__all__ = ["Design", "polygon_alpha", "trig_scheme", "factors", "revolve", "torus", "conic_revolution", "cylinder",
            "torus_distance", "cylinder_distance"]
 
 SCHEME = "siddiqi-younis"
@@ -234,6 +234,58 @@ def torus(major, minor, sides=(24, 16), levels=4, normalize: bool = True) -> Des
     theta = 2 * np.pi * np.arange(nv) / nv
     profile = np.stack([R / c_v + (r / f_v) * np.cos(theta), (r / f_v) * np.sin(theta)], axis=1)
     return revolve(profile, nu, levels, sv, closed_v=True, normalize=normalize)
+
+
+def conic_revolution(center, semi_axes, rotation: float = 0.0, sides=(24, 16), levels=4) -> Design:
+    """The grid whose refinement is exactly the revolution of an ellipse about the z axis.
+
+    Parameters
+    ----------
+    center : (rho, z)
+        Centre of the ellipse in the meridian half-plane (``rho > 0``).
+    semi_axes : (a, b)
+        Semi-axes; ``a`` along the direction ``rotation`` (radians from the
+        ``rho`` axis), ``b`` across it.
+    rotation : float
+        Tilt of the ellipse in the meridian plane.
+    sides : (int, int)
+        Control points around the axis and around the ellipse.
+    levels : int or None
+        Levels compensated for (``None``: the limit surface).
+
+    Notes
+    -----
+    The profile is :func:`subdiv.conics.ellipse_polygon` (the affine image
+    of the compensated regular polygon), revolved by :func:`revolve`.  The
+    ellipse must not reach the axis, or the surface would intersect itself.
+
+    Examples
+    --------
+    >>> g = conic_revolution((3.0, 0.5), (1.0, 0.4), 0.3, (8, 7), 3).refine()
+    >>> rho, z = np.hypot(g[..., 0], g[..., 1]) - 3.0, g[..., 2] - 0.5
+    >>> c, s = math.cos(0.3), math.sin(0.3)
+    >>> u, v = (c * rho + s * z) / 1.0, (-s * rho + c * z) / 0.4
+    >>> float(np.abs(np.hypot(u, v) - 1).max()) < 1e-12
+    True
+    """
+    from ..conics import ellipse_polygon
+
+    try:
+        nu, nv = sides
+        c_rho, c_z = (float(x) for x in center)
+        a, b = (float(x) for x in semi_axes)
+    except (TypeError, ValueError):
+        raise ParameterError("center, semi_axes and sides must each be a pair of numbers") from None
+    _sides(nu, "sides around the axis")
+    nv = _sides(nv, "sides around the profile")
+    rot = float(rotation)
+    reach = math.hypot(a * math.cos(rot), b * math.sin(rot))  # largest |rho - c_rho| on the ellipse
+    if not (math.isfinite(c_rho) and math.isfinite(reach)) or c_rho - reach <= 0:
+        raise ParameterError(f"the ellipse reaches rho = {c_rho - reach:g} <= 0: a profile must stay off the "
+                             f"axis of revolution (increase center rho or shrink the semi-axes)")
+    levels = _levels(levels)
+    profile = ellipse_polygon(nv, (a, b), (c_rho, c_z), rot, level=levels)
+    return revolve(profile, nu, levels, trig_scheme(nv), closed_v=True)
 
 
 def cylinder(radius, height, sides: int = 16, rows: int = 5, levels=4) -> Design:

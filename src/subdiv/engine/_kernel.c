@@ -11,89 +11,119 @@
  * still checks every index against the buffer sizes, because a wrong plan
  * must raise, never write out of bounds.
  *
- * Why this loop order: a weight W[m, r] is loaded once and used for all d
- * coordinates, and consecutive phases r are consecutive output rows, so the
- * r loop vectorises with the input coordinate broadcast.  Outputs are
- * accumulated in a small block on the stack and then stored interleaved.
+ * Why this layout: consecutive phases r are consecutive output rows, so with
+ * the table interleaved like the output (see VSEG) a block of phases is a
+ * run of whole vectors of both, and the kernel is loads, FMAs and stores.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
-#define RB 16 /* phases per register block */
+#define RB 16 /* phase padding of a table row: the widest vector block */
+/* Outputs larger than this bypass the cache.  Measured on the development
+ * machine (4 MB L2, large shared L3): no gain at 16 MB, 2x at 160 MB. */
+#define STREAM_BYTES (32 << 20)
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-/* Runtime dispatch between AVX2+FMA and baseline x86-64 code (glibc ifunc). */
-#define SUBDIV_CLONES __attribute__((target_clones("avx2", "default")))
+/* Runtime dispatch (glibc ifunc) between x86-64-v3 (AVX2+FMA) and baseline
+ * x86-64 code; dispatch is by ISA level, not CPU model ("arch=haswell" would
+ * test for that exact model and miss newer CPUs),
+ * so one build is fast on new machines and still runs on old ones. */
+#define SUBDIV_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define SUBDIV_CLONES
 #endif
 
-/* One register block of up to RB phases for a fixed coordinate count D. */
-#define BLOCK_BODY(D)                                                          \
-    do {                                                                       \
-        double acc[D][RB];                                                     \
-        for (int c = 0; c < (D); c++)                                          \
-            for (int k = 0; k < RB; k++) acc[c][k] = 0.0;                      \
-        for (Py_ssize_t m = 0; m < T; m++) {                                   \
-            const double *w = W + m * Ps + r0;                                  \
-            const double *x = xq + m * (D);                                    \
-            for (int c = 0; c < (D); c++) {                                    \
-                const double xc = x[c];                                        \
-                for (int k = 0; k < RB; k++) acc[c][k] += w[k] * xc;           \
-            }                                                                  \
-        }                                                                      \
-        double *o = oq + r0 * (D);                                             \
-        for (int k = 0; k < nb; k++)                                           \
-            for (int c = 0; c < (D); c++) o[k * (D) + c] = acc[c][k];          \
-    } while (0)
+#if defined(__GNUC__) || defined(__clang__)
+/* Four doubles; the compiler maps it to one AVX register or two SSE2 ones.
+ * aligned(8): output rows are only guaranteed 8-byte aligned. */
+typedef double v4d __attribute__((vector_size(32), aligned(8)));
+#define HAVE_V4D 1
+#endif
 
-#define SEGMENT_FN(NAME, D)                                                    \
-    SUBDIV_CLONES static void NAME(const double *X, const double *W,           \
-                                   Py_ssize_t T, Py_ssize_t P, Py_ssize_t Ps,  \
-                                   Py_ssize_t nq, double *out)                 \
-    {                                                                          \
-        for (Py_ssize_t q = 0; q < nq; q++) {                                  \
-            const double *xq = X + q * (D);                                    \
-            double *oq = out + q * P * (D);                                    \
-            for (Py_ssize_t r0 = 0; r0 < P; r0 += RB) {                        \
-                int nb = (int)(P - r0 < RB ? P - r0 : RB);                     \
-                BLOCK_BODY(D);                                                 \
-            }                                                                  \
-        }                                                                      \
-    }
-
-/* The weight table is padded to a multiple of RB phases (zeros), so a
- * full-width block never reads past a row; only nb results are stored. */
-SEGMENT_FN(segment_d1, 1)
-SEGMENT_FN(segment_d2, 2)
-SEGMENT_FN(segment_d3, 3)
-SEGMENT_FN(segment_d4, 4)
-
-/* Any other dimension: one coordinate at a time (strided input, still
- * vectorised over phases). */
-SUBDIV_CLONES static void segment_any(const double *X, Py_ssize_t d, const double *W, Py_ssize_t T,
-                                      Py_ssize_t P, Py_ssize_t Ps, Py_ssize_t nq, double *out)
+/* Scalar reference loop: any d, any phase count (used for small stages and
+ * for compilers without vector extensions). */
+static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ssize_t T,
+                           Py_ssize_t P, Py_ssize_t S, Py_ssize_t nq, double *out)
 {
-    for (Py_ssize_t q = 0; q < nq; q++) {
-        const double *xq = X + q * d;
-        double *oq = out + q * P * d;
-        for (Py_ssize_t c = 0; c < d; c++) {
-            for (Py_ssize_t r0 = 0; r0 < P; r0 += RB) {
-                int nb = (int)(P - r0 < RB ? P - r0 : RB);
-                double acc[RB];
-                for (int k = 0; k < RB; k++) acc[k] = 0.0;
-                for (Py_ssize_t m = 0; m < T; m++) {
-                    const double *w = W + m * Ps + r0;
-                    const double xc = xq[m * d + c];
-                    for (int k = 0; k < RB; k++) acc[k] += w[k] * xc;
-                }
-                for (int k = 0; k < nb; k++) oq[(r0 + k) * d + c] = acc[k];
+    for (Py_ssize_t q = 0; q < nq; q++)
+        for (Py_ssize_t r = 0; r < P; r++)
+            for (Py_ssize_t c = 0; c < d; c++) {
+                double acc = 0.0;
+                for (Py_ssize_t m = 0; m < T; m++) acc += W[m * S + r * d + c] * X[(q + m) * d + c];
+                out[(q * P + r) * d + c] = acc;
             }
-        }
-    }
 }
+
+#ifdef HAVE_V4D
+#if defined(__SSE2__)
+#include <emmintrin.h>
+/* Output that does not fit in cache is written with non-temporal stores:
+ * a normal store first reads the line it writes (for ownership), doubling
+ * the memory traffic of a kernel whose floor is one pass over the output.
+ * Enabled only for large outputs and 16-byte aligned segments. */
+#define PUT4(p, val)                                                                  \
+    do {                                                                              \
+        const v4d t_ = (val);                                                         \
+        if (stream) {                                                                 \
+            _mm_stream_pd((p), (__m128d){t_[0], t_[1]});                              \
+            _mm_stream_pd((p) + 2, (__m128d){t_[2], t_[3]});                          \
+        } else {                                                                      \
+            *(v4d *)(p) = t_;                                                         \
+        }                                                                             \
+    } while (0)
+#define FENCE() _mm_sfence()
+#else
+#define PUT4(p, val) (*(v4d *)(p) = (val))
+#define FENCE() ((void)0)
+#endif
+
+/* One block of NB consecutive phases for D coordinates, in output layout.
+ *
+ * The table is interleaved, Wd[m, r*D + c] = W[m, r], so that NB phases of
+ * D coordinates are NB*D consecutive doubles of both the table row and the
+ * output: the accumulators are the output vectors themselves (no shuffles
+ * before the store).  The input point is broadcast as a pattern vector
+ * (x0 x1 x0 x1 for D = 2, x0 x1 x2 x0 / x1 x2 x0 x1 / x2 x0 x1 x2 for D = 3).
+ * NB*D/4 accumulators stay in registers (8 of the 16 AVX registers). */
+#define NACC(D, NB) ((NB) * (D) / 4)
+#define NPAT(D) ((D) == 3 ? 3 : 1)
+#define VSEG(NAME, D, NB)                                                               \
+    SUBDIV_CLONES static void NAME(const double *restrict X, const double *restrict W,  \
+                                   Py_ssize_t T, Py_ssize_t P, Py_ssize_t S,            \
+                                   Py_ssize_t nq, double *restrict out, int stream)     \
+    {                                                                                   \
+        for (Py_ssize_t q = 0; q < nq; q++) {                                           \
+            for (Py_ssize_t r0 = 0; r0 < P; r0 += (NB)) {                               \
+                v4d acc[NACC(D, NB)];                                                   \
+                for (int v = 0; v < NACC(D, NB); v++) acc[v] = (v4d){0, 0, 0, 0};       \
+                const double *x = X + q * 4 * NPAT(D);                                  \
+                const double *w = W + r0 * (D);                                         \
+                for (Py_ssize_t m = 0; m < T; m++, x += 4 * NPAT(D), w += S)            \
+                    for (int v = 0; v < NACC(D, NB); v++)                               \
+                        acc[v] += *(const v4d *)(w + 4 * v) *                           \
+                                  *(const v4d *)(x + 4 * (v % NPAT(D)));                \
+                double *o = out + (q * P + r0) * (D);                                   \
+                for (int v = 0; v < NACC(D, NB); v++) PUT4(o + 4 * v, acc[v]);          \
+            }                                                                           \
+        }                                                                               \
+    }
+
+VSEG(segment_d1, 1, 16)
+VSEG(segment_d2, 2, 16)
+VSEG(segment_d3, 3, 8)
+VSEG(segment_d4, 4, 8)
+
+/* Pattern vectors of rows [0, rows) of X: 4*NPAT(d) doubles per point. */
+static void expand(const double *X, Py_ssize_t d, Py_ssize_t rows, double *pat)
+{
+    const int np = NPAT(d);
+    for (Py_ssize_t j = 0; j < rows; j++)
+        for (int k = 0; k < 4 * np; k++) pat[j * 4 * np + k] = X[j * d + k % d];
+}
+#endif
 
 static int get_buffer(PyObject *obj, Py_buffer *view, int writable, const char *what)
 {
@@ -112,17 +142,20 @@ static int get_buffer(PyObject *obj, Py_buffer *view, int writable, const char *
 }
 
 PyDoc_STRVAR(polyphase_doc,
-"polyphase(X, d, W, P, segs, out)\n--\n\n"
+"polyphase(X, d, W, P, segs, out, streaming=True)\n--\n\n"
 "out[orow + q*P + r, :] = sum_m W[m, r] * X[xb + q + m, :] for every segment\n"
 "(xb, nq, orow) of the int64 array segs (shape (k, 3)).  X and out are\n"
-"C-contiguous float64 with d columns, W is float64 (T, Ppad) with Ppad a\n"
-"multiple of 16 and P <= Ppad phases used.  Indices are checked.");
+"C-contiguous float64 with d columns; W is the interleaved float64 table\n"
+"(T, Ppad*d), W[m, r*d + c] = weight of tap m for phase r, Ppad a multiple\n"
+"of 16 and P <= Ppad phases used.  Indices are checked.  With\n"
+"streaming, outputs over 32 MB bypass the cache (non-temporal stores).");
 
 static PyObject *polyphase(PyObject *self, PyObject *args)
 {
     PyObject *xo, *wo, *so, *oo;
     Py_ssize_t d, P;
-    if (!PyArg_ParseTuple(args, "OnOnOO", &xo, &d, &wo, &P, &so, &oo)) return NULL;
+    int streaming = 1;
+    if (!PyArg_ParseTuple(args, "OnOnOO|p", &xo, &d, &wo, &P, &so, &oo, &streaming)) return NULL;
     if (d < 1 || P < 1) {
         PyErr_SetString(PyExc_ValueError, "polyphase: d and P must be positive");
         return NULL;
@@ -137,14 +170,14 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
     PyObject *result = NULL;
     const double *X = (const double *)xv.buf;
     const double *W = (const double *)wv.buf;
-    const int64_t *S = (const int64_t *)sv.buf;
+    const int64_t *SG = (const int64_t *)sv.buf;
     double *out = (double *)ov.buf;
     Py_ssize_t nx = xv.len / 8, nw = wv.len / 8, ns = sv.len / 8, no = ov.len / 8;
-    if (wv.ndim != 2 || wv.shape[1] % RB != 0 || wv.shape[1] < P) {
-        PyErr_SetString(PyExc_ValueError, "polyphase: W must have shape (T, Ppad), Ppad % 16 == 0, Ppad >= P");
+    if (wv.ndim != 2 || wv.shape[1] % (RB * d) != 0 || wv.shape[1] / d < P) {
+        PyErr_SetString(PyExc_ValueError, "polyphase: W must have shape (T, Ppad*d), Ppad % 16 == 0, Ppad >= P");
         goto done;
     }
-    Py_ssize_t T = wv.shape[0], Ppad = wv.shape[1];
+    Py_ssize_t T = wv.shape[0], S = wv.shape[1];
     (void)nw;
     if (ns % 3 != 0 || nx % d != 0 || no % d != 0) {
         PyErr_SetString(PyExc_ValueError, "polyphase: segs must be (k, 3); X and out must have d columns");
@@ -152,27 +185,45 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
     }
     Py_ssize_t rows_x = nx / d, rows_o = no / d, k = ns / 3;
     for (Py_ssize_t s = 0; s < k; s++) {
-        int64_t xb = S[3 * s], nq = S[3 * s + 1], orow = S[3 * s + 2];
+        int64_t xb = SG[3 * s], nq = SG[3 * s + 1], orow = SG[3 * s + 2];
         if (nq < 0 || xb < 0 || orow < 0 || (nq > 0 && (xb + nq - 1 + T > rows_x || orow + nq * P > rows_o))) {
             PyErr_Format(PyExc_IndexError, "polyphase: segment %zd out of bounds", s);
             goto done;
         }
     }
+    /* Stream when the output is far larger than a typical L2 and every
+     * 4-double store lands on a 16-byte boundary (d even, base aligned). */
+    int stream = streaming && rows_o * d * 8 > STREAM_BYTES;
     Py_BEGIN_ALLOW_THREADS
     for (Py_ssize_t s = 0; s < k; s++) {
-        int64_t xb = S[3 * s], nq = S[3 * s + 1], orow = S[3 * s + 2];
+        int64_t xb = SG[3 * s], nq = SG[3 * s + 1], orow = SG[3 * s + 2];
         const double *xs = X + xb * d;
         double *os = out + orow * d;
-        /* W rows have stride Ppad >= P; a block may compute padding phases
-         * (zero weights) but stores only the P real ones. */
-        switch (d) {
-        case 1: segment_d1(xs, W, T, P, Ppad, nq, os); break;
-        case 2: segment_d2(xs, W, T, P, Ppad, nq, os); break;
-        case 3: segment_d3(xs, W, T, P, Ppad, nq, os); break;
-        case 4: segment_d4(xs, W, T, P, Ppad, nq, os); break;
-        default: segment_any(xs, d, W, T, P, Ppad, nq, os); break;
+        /* The vector loops need whole blocks of phases; non-temporal stores
+         * need 16-byte aligned rows (every block start is, if the segment's is). */
+#ifdef HAVE_V4D
+        if (P % 16 == 0 && d <= 4 && nq > 0) {
+            int st = stream && ((uintptr_t)os) % 16 == 0;
+            Py_ssize_t rows = nq + T - 1;
+            double *pat = (double *)malloc(sizeof(double) * 4 * NPAT(d) * rows);
+            if (pat != NULL) {
+                expand(xs, d, rows, pat);
+                switch (d) {
+                case 1: segment_d1(pat, W, T, P, S, nq, os, st); break;
+                case 2: segment_d2(pat, W, T, P, S, nq, os, st); break;
+                case 3: segment_d3(pat, W, T, P, S, nq, os, st); break;
+                default: segment_d4(pat, W, T, P, S, nq, os, st); break;
+                }
+                free(pat);
+                continue;
+            }
         }
+#endif
+        segment_scalar(xs, d, W, T, P, S, nq, os);
     }
+#ifdef HAVE_V4D
+    if (stream) FENCE();
+#endif
     Py_END_ALLOW_THREADS
     result = Py_None;
     Py_INCREF(result);

@@ -77,8 +77,21 @@ def _ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
     return base + np.arange(total)
 
 
+_VECTOR_DIMS = 4  # the kernel has register-blocked loops for d = 1..4
+
+
 def _run(table, X, segs, dst) -> None:
-    _kernel.polyphase(X, X.shape[1], table.W, table.P, segs, dst)
+    d = X.shape[1]
+    segs = np.ascontiguousarray(segs, dtype=np.int64)
+    if d <= _VECTOR_DIMS:
+        _kernel.polyphase(X, d, table.interleaved(d), table.P, segs, dst)
+        return
+    # Wider points: one coordinate at a time through the d = 1 loop (the
+    # strided copies cost less than a scalar kernel would).
+    col = np.empty(len(dst))
+    for c in range(d):
+        _kernel.polyphase(np.ascontiguousarray(X[:, c]), 1, table.interleaved(1), table.P, segs, col)
+        dst[:, c] = col
 
 
 class ClosedPlan:

@@ -67,6 +67,16 @@ class Table:
     def taps(self) -> int:
         return self.W.shape[0]
 
+    def interleaved(self, d: int) -> np.ndarray:
+        """The table in output layout, ``Wd[m, r*d + c] = W[m, r]`` (what the kernel reads)."""
+        cache = self.__dict__.setdefault("_by_dim", {})
+        Wd = cache.get(d)
+        if Wd is None:
+            Wd = np.repeat(self.W, d, axis=1)
+            Wd.setflags(write=False)
+            cache[d] = Wd
+        return Wd
+
     @classmethod
     def of(cls, steps) -> "Table":
         a, s = impulse_response(steps)

@@ -411,3 +411,27 @@ def test_subdiv_serve_bad_port_and_port_in_use(cli, live):
     r = cli("serve", "--port", str(live.server_address[1]))
     assert r.returncode == 1
     assert r.stderr.startswith(f"subdiv: error: cannot listen on 127.0.0.1:{live.server_address[1]}: ")
+
+
+def test_expression_parameters_reach_the_scheme_hexagon_becomes_a_circle():
+    # SPEC 2/3: Siddiqi-Younis with alpha = pi/N maps a regular N-gon to a circle; "pi/6" is typed text.
+    import numpy as np
+
+    hexagon = [[10 + 3 * math.cos(k * math.pi / 3), -2 + 3 * math.sin(k * math.pi / 3)] for k in range(6)]
+    r = api.refine({"scheme": "siddiqi-younis", "params": {"alpha": "pi/6"}, "points": hexagon, "levels": 5})
+    P = np.array(r["points"])
+    radii = np.hypot(P[:, 0] - 10, P[:, 1] + 2)
+    assert float(r["params"]["alpha"]) == pytest.approx(math.pi / 6, rel=1e-15)
+    assert radii.max() - radii.min() < 1e-12 * radii.mean()
+    # A polynomial scheme on the same hexagon is visibly not a circle, so the check above can fail.
+    P = np.array(api.refine({"scheme": "tan4", "points": hexagon, "levels": 5})["points"])
+    radii = np.hypot(P[:, 0] - 10, P[:, 1] + 2)
+    assert radii.max() - radii.min() > 1e-3
+
+
+def test_boolean_parameters_are_passed_as_json_booleans():
+    r = api.refine({"scheme": "siddiqi-younis", "params": {"normalize": False, "alpha": "1/2"},
+                    "points": [[0, 0], [1, 0], [1, 1], [0, 1], [-1, 1]], "levels": 1})
+    assert r["params"]["normalize"] == "False"
+    with pytest.raises(api.ParameterError, match=r"parameter 'normalize' must be true or false, got 'maybe'"):
+        api.refine({"scheme": "siddiqi-younis", "params": {"normalize": "maybe"}, "points": SQUARE, "levels": 1})

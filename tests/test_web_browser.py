@@ -337,3 +337,24 @@ def test_analysis_unavailable_and_errors_are_shown(page):
     page.select_option("#scheme", "dlg")
     wait_data(page, "state", "error", "#analysis")
     assert page.locator("#analysis-summary").inner_text() == "parameter 'w' is bad"
+
+
+def test_trigonometric_scheme_from_a_link_draws_an_exact_ellipse(page, url):
+    # An affine image of the regular hexagon, on integer coordinates; with alpha = pi/6 the
+    # Siddiqi-Younis limit is the affine image of a circle: (x-400)^2 + (3/4)(y-300)^2 = const.
+    pts = [(600, 300), (500, 500), (300, 500), (200, 300), (300, 100), (500, 100)]
+    link = url + "#scheme=siddiqi-younis&p.alpha=pi%2F6&levels=5&closed=1&pts=" + ";".join(f"{x},{y}" for x, y in pts)
+    page.goto(link)  # same document, new fragment: the page follows the hashchange
+    page.wait_for_function("() => window.subdivPlayground.state.scheme === 'siddiqi-younis'")
+    wait_data(page, "scheme", "siddiqi-younis")
+    settle(page)
+    assert curve(page)["points"] and len(curve(page)["points"]) == 6 * 2 ** 5
+    assert page.locator("#param-alpha").input_value() == "pi/6"
+    assert page.locator("#slider-alpha").input_value() == "0.52"  # pi/6 placed on the 0.01 grid
+    q = [(x - 400) ** 2 + 0.75 * (y - 300) ** 2 for x, y in curve(page)["points"]]
+    assert max(q) - min(q) < 1e-9 * max(q)
+    wait_data(page, "state", "ok", "#analysis")
+    assert "asymptotic equivalence" in page.locator("#analysis-summary").inner_text()
+    page.uncheck("#param-normalize")
+    page.wait_for_function("() => location.hash.includes('p.normalize=false')")
+    settle(page)

@@ -65,6 +65,7 @@ async function refineAll() {
   if (seq !== refineSeq) return;
   curves = Object.fromEntries(results);
   const main = curves[state.scheme];
+  if (!main) { refinePending = true; draw(); return; }   // the scheme changed while this was in flight
   setStatus(main.error ? main.error : `${main.points.length} refined points`, !!main.error && state.points.length > 0);
   draw();
 }

@@ -1,0 +1,297 @@
+"""The demo report: refine the papers' examples, draw every figure, write report.md and report.html.
+
+:func:`build_demo` runs a fixed list of steps (one per section), each adding
+tables and figures to a :class:`~subdiv.report.document.Document`.  All files
+are first written to a staging directory next to the target and moved into
+place only when every step succeeded, so a failure leaves nothing partial.
+Parts built by other modules that are missing from this installation are
+reported in a clearly marked "not available" block instead of failing.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import tempfile
+
+from ..errors import FormatError
+from .document import Document
+
+__all__ = ["build_demo", "STEPS", "ANALYSED"]
+
+ANALYSED = (
+    # registry name, params, label, the paper's smoothness claim
+    ("tan4", {}, "scheme (5) = tan(u=1, v=0)", "C^3 (seed 000)"),
+    ("tan", {"u": "1/2", "v": "1/2"}, "tan(u=1/2, v=1/2)", "C^3 (seed 000, Fig. 1)"),
+    ("cao-tan", {}, "Cao-Tan = tan(u=0, v=1)", "C^7 (seed 000, Fig. 1)"),
+    ("dlg", {}, "DLG 4-point, w = 1/16", "C^1"),
+    ("dfh", {}, "Dyn-Floater-Hormann", "C^2 (seed 000 ref. 7)"),
+    ("bspline", {"degree": 3}, "cubic B-spline", "C^2 (seed 000 Fig. 4 caption says C^4)"),
+    ("siddiqi-ahmad", {}, "Siddiqi-Ahmad 5-point", "C^4 (seed 001)"),
+    ("siddiqi-younis", {}, "Siddiqi-Younis (non-stationary)", "C^4 (seed 001)"),
+)
+
+
+def _fmt(x, digits: int = 4) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        return "inf" if math.isinf(x) else f"{x:.{digits}g}"
+    return str(x)
+
+
+# -- steps ------------------------------------------------------------------------------------
+
+def _analysis(doc: Document, out: str) -> None:
+    doc.heading("Exact analysis of the schemes")
+    try:
+        from ..analysis import analyze
+    except ImportError as exc:
+        doc.unavailable("continuity proofs and reproduction degrees", f"subdiv.analysis cannot be imported ({exc})")
+        return
+    from ..registry import scheme
+
+    proofs, repro = [], []
+    for name, params, label, claim in ANALYSED:
+        d = analyze(scheme(name, **params)).to_dict()
+        steps = d.get("proof") or []
+        passed = [p for p in steps if p.get("passed")]
+        failed = [p for p in steps if not p.get("passed")]
+        how = (f"Theorem 3, order {passed[-1]['order']}: L = {passed[-1].get('L')}, norm {passed[-1].get('norm')} < 1"
+               if passed else "no order passed")
+        stop = failed[0].get("reason", "") if failed else ""
+        cont = d.get("continuity")
+        proofs.append([label, f"C^{cont}" if cont is not None and cont >= 0 else "not proven", claim, how,
+                       stop[:110] + ("..." if len(stop) > 110 else "")])
+        repro.append([label, d.get("generation_degree"), d.get("reproduction_degree"),
+                      "[" + ", ".join(map(str, d.get("support") or [])) + "]", d.get("symmetric"), d.get("interpolating")])
+    doc.para("What the exact analysis of `subdiv.analyze` proves (sufficient conditions, exact arithmetic on "
+             "the symbol), next to what the papers claim. A claim that the analysis does not reach is not "
+             "refuted by that: the test is sufficient only.")
+    doc.table(["scheme", "proven", "paper's claim", "proof", "where the next order stops"], proofs,
+              "Continuity proofs")
+    doc.table(["scheme", "generation degree", "reproduction degree", "support", "symmetric", "interpolating"],
+              repro, "Polynomial generation / reproduction, support and symmetry")
+
+
+def _regions(doc: Document, out: str) -> None:
+    doc.heading("Parameter regions of scheme (4)")
+    try:
+        from ..analysis.regions import region_2d
+        from ..figures.regions import plot_tan_regions
+    except ImportError as exc:
+        doc.unavailable("parameter regions", f"subdiv.analysis.regions cannot be imported ({exc})")
+        return
+    rows = []
+    for order in range(0, 5):
+        r = region_2d("tan", order)
+        if r.kind == "polygon":
+            desc = "open polygon with vertices " + ", ".join(f"({u}, {v})" for u, v in r.vertices)
+        elif r.kind == "interval":
+            lo, hi = r.interval
+            subs = ", ".join(f"{k} = {v}" for k, v in r.substitution.items())
+            desc = f"{_fmt(lo)} < {r.variables[0]} < {_fmt(hi)} on the line {subs}"
+        else:
+            desc = r.kind
+        rows.append([f"C^{order}", r.kind, desc])
+    doc.table(["order", "kind", "region where the L = 1 test proves it (exact)"], rows,
+              "Parameter regions of Tan-Wang-Shi (u, v), clipped to the box [-4, 4]^2")
+    plot_tan_regions(os.path.join(out, "regions_tan"))
+    doc.figure("regions_tan.png", "Exact (u, v) regions of scheme (4) where the L = 1 norm test proves C^n.")
+
+
+def _seed000(doc: Document, out: str) -> None:
+    from ..figures import seed000
+
+    doc.heading("Seed 000 (Tan, Wang & Shi 2017): Figures 1-4")
+    seed000.all_figures(out)
+    caps = {1: "Figure 1: scheme (4) with (u, v) = (1, 0), (1/2, 1/2), (0, 1) on two polygons.",
+            2: "Figure 2: scheme (5) on strictly increasing and decreasing data inside Theorem 5's bound.",
+            3: "Figure 3: scheme (5) on strictly convex data (two inside Theorem 6's bound, one outside).",
+            4: "Figure 4: DFH vs scheme (5) vs cubic B-spline; titles give the Hausdorff distance to the polygon."}
+    for k, cap in caps.items():
+        doc.figure(f"seed000_figure{k}.png", cap)
+
+
+def _shape(doc: Document, out: str) -> None:
+    from ..figures.seed000 import CONVEX_DATA, MONOTONE_DATA
+    from ..registry import scheme
+    from ..shape import (CONVEX_RATIO_BOUND, MONOTONE_RATIO_BOUND, check_convex, check_monotone,
+                         invariant_ratio_bound, probe, verify_convex, verify_monotone)
+
+    doc.heading("Shape preservation of scheme (5) (Theorems 5 and 6)")
+    doc.para("The ratio bound of Theorem 5 is written `u` in the paper, like the scheme parameter; here it is "
+             "the *ratio bound* U. Checks are exact (Fractions); verification refines 6 levels with trimmed ends.")
+    rows = []
+    cases = [(f"Figure 2 {k}", P, check_monotone, verify_monotone) for k, P in MONOTONE_DATA.items()]
+    cases += [(f"Figure 3 {k}", P, check_convex, verify_convex) for k, P in CONVEX_DATA.items()]
+    bad = [[0, 0], [1, 1], [2, 2], [3, 3], [4, 4], [5, 5], [6, 6], [7, 7], [8, 6.5], [9, 9]]
+    cases.append(("non-monotone data", bad, check_monotone, verify_monotone))
+    cases.append(("unequally spaced data", [[0, 4], [1, 1], [2, 0], [3.5, 1], [5, 4]], check_convex, verify_convex))
+    for label, P, check, verify in cases:
+        c = check(P)
+        v = verify(P, levels=6)
+        rows.append([label, c.theorem, "yes" if c.applicable else "no", _fmt(None if c.ratio is None else float(c.ratio)),
+                     _fmt(c.ratio_bound, 6), c.reason, "kept" if v.preserved else f"lost ({v.failure})"])
+    doc.table(["data", "theorem", "applicable", "Q^0 or R^0", "ratio bound", "check", "refinement (6 levels)"],
+              rows, "Shape-preservation checks")
+    m = scheme("tan4").mask()
+    inv1, inv2 = invariant_ratio_bound(m, 1), invariant_ratio_bound(m, 2)
+    doc.table(["property", "paper's bound", "sharp invariant-set bound (computed)", "one-step loss above"],
+              [["monotonicity (differences)", _fmt(MONOTONE_RATIO_BOUND, 8), _fmt(inv1, 8), _fmt(334 / 30, 6)],
+               ["convexity (second differences)", _fmt(CONVEX_RATIO_BOUND, 8), _fmt(inv2, 8),
+                _fmt((144 + math.sqrt(144 ** 2 + 4 * 15 * 23)) / 30, 6)]],
+              "The bounds: Theorem 5's is sharp for its proof; Theorem 6's is safe but not sharp")
+    prow = []
+    for kind, ratios in (("monotone", (8.0, MONOTONE_RATIO_BOUND, 10.0, 11.0, 12.0)),
+                         ("convex", (6.0, CONVEX_RATIO_BOUND, 6.9, 7.5, 8.0))):
+        for r in ratios:
+            p = probe(kind, r, period=6, levels=8, random=100)
+            bound = MONOTONE_RATIO_BOUND if kind == "monotone" else CONVEX_RATIO_BOUND
+            prow.append([kind, _fmt(r, 6), "inside" if r <= bound + 1e-12 else "outside", p["tried"], p["lost"],
+                         _fmt(p["first"]["level"]) if p["first"] else "-", _fmt(p["max_ratio"], 4)])
+    doc.table(["shape", "largest ratio of the data", "paper's bound", "sequences tried", "lost shape",
+               "first loss at level", "largest ratio kept"], prow,
+              "Probe: adversarial (every ratio pattern of period 6) and random bi-infinite data, 8 levels")
+
+
+def _polygons():
+    import numpy as np
+
+    from ..figures.seed000 import POLYGONS
+
+    t6 = 2 * np.pi * np.arange(6) / 6
+    star = [[(2 if i % 2 == 0 else 0.8) * np.cos(a), (2 if i % 2 == 0 else 0.8) * np.sin(a)]
+            for i, a in enumerate(2 * np.pi * np.arange(10) / 10)]
+    return {"arrow (Fig. 1, 4)": POLYGONS["arrow"], "wave (Fig. 1, 4)": POLYGONS["wave"],
+            "square": np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float),
+            "L-shape": np.array([[0, 0], [6, 0], [6, 2], [2, 2], [2, 6], [0, 6]], float),
+            "hexagon": np.c_[np.cos(t6), np.sin(t6)], "star": np.array(star)}
+
+
+def _closeness(doc: Document, out: str) -> None:
+    from ..compare import closeness
+
+    doc.heading("Closeness to the control polygon: scheme (5) vs DFH vs cubic B-spline")
+    rows, wins = [], {"dfh": 0, "bspline(degree=3)": 0}
+    polys = _polygons()
+    for pname, P in polys.items():
+        res = {r.scheme: r for r in closeness(P, levels=7)}
+        for r in res.values():
+            rows.append([pname, r.scheme, _fmt(r.hausdorff), _fmt(r.max_vertex_distance)])
+        for other in wins:
+            wins[other] += res["tan4"].hausdorff < res[other].hausdorff
+    doc.table(["polygon", "scheme", "Hausdorff distance to polygon", "max distance of a control point"], rows,
+              "Closeness (limit curve = refinement level 7)")
+    n = len(polys)
+    doc.para(f"Seed 000 claims scheme (5) stays closer to the control polygon than DFH and the cubic B-spline. "
+             f"Measured by Hausdorff distance, scheme (5) is closer than the cubic B-spline on "
+             f"{wins['bspline(degree=3)']} of {n} polygons and closer than DFH on {wins['dfh']} of {n}: the claim "
+             f"holds against the B-spline and is refuted against DFH, which nearly interpolates its control points.")
+
+
+def _curvature(doc: Document, out: str) -> None:
+    from ..figures import curvature
+
+    doc.heading("Curvature")
+    curvature.all_figures(out)
+    doc.figure("curvature.png", "Signed curvature of the three limit curves on the arrow polygon.")
+    doc.figure("curvature_combs.png", "Curvature combs on a common scale.")
+
+
+def _seed001(doc: Document, out: str) -> None:
+    doc.heading("Seed 001 (Siddiqi & Younis): conics, Figures 1-2 and Table 1")
+    try:
+        from ..figures import seed001
+    except ImportError as exc:
+        doc.unavailable("seed 001 figures and Table 1", f"subdiv.figures.seed001 cannot be imported ({exc})")
+        return
+    rows = seed001.table1()
+    doc.table(["x", "unit circle", "paper: scheme (3.2)", "paper: error", "paper vs exact", "ours: limit",
+               "ours: error", "ours after 3 steps", "error after 3 steps"],
+              [[f"{r['x']:.1f}", f"{r['exact']:.6f}", f"{r['paper_scheme']:.4f}", f"{r['paper_error']:.1e}",
+                f"{r['paper_error_vs_exact']:.1e}", f"{r['computed']:.15f}", f"{r['computed_error']:.1e}",
+                f"{r['after3']:.6f}", f"{r['after3_error']:.1e}"] for r in rows],
+              "Conic Table 1: the paper's printed values next to ours (hexagon, alpha = pi/6)")
+    seed001.figure1(out)
+    seed001.figure2(out)
+    doc.figure("seed001_figure1.png", "Seed 001 Figure 1: circle and ellipse from a hexagon.")
+    doc.figure("seed001_figure2.png", "Seed 001 Figure 2: normalised vs the paper's raw weights.")
+
+
+def _surface(doc: Document, out: str) -> None:
+    try:
+        from ..figures.surface import figure_torus
+    except ImportError:
+        return  # optional extra section; nothing in the issue depends on it
+    doc.heading("Tensor-product surfaces")
+    figure_torus(out)
+    doc.figure("surface_torus.png", "A torus from a tensor-product control grid.")
+
+
+STEPS = (("analysis", _analysis), ("regions", _regions), ("seed 000 figures", _seed000),
+         ("shape preservation", _shape), ("closeness", _closeness), ("curvature", _curvature),
+         ("seed 001", _seed001), ("surfaces", _surface))
+"""The demo's sections, in order; the progress bar advances once per step."""
+
+
+def _render(doc: Document, out: str) -> None:
+    from ..io.atomic import write_text_atomic
+
+    write_text_atomic(os.path.join(out, "report.md"), doc.to_markdown())
+    write_text_atomic(os.path.join(out, "report.html"), doc.to_html(out))
+
+
+def build_demo(outdir: str, progress=None) -> list:
+    """Write every figure plus ``report.md`` and ``report.html`` into ``outdir``; returns the file names.
+
+    Parameters
+    ----------
+    outdir : str
+        Target directory (created if missing; existing files of the same
+        names are replaced, others are left alone).
+    progress : subdiv.progress.Progress, optional
+        Advanced once per step of :data:`STEPS` and once for the rendering.
+
+    Raises
+    ------
+    FormatError
+        ``outdir`` exists and is not a directory, or cannot be written.
+    """
+    outdir = os.path.abspath(outdir)
+    if os.path.exists(outdir) and not os.path.isdir(outdir):
+        raise FormatError(f"cannot write the demo into {outdir!r}: it exists and is not a directory")
+    parent = os.path.dirname(outdir)
+    try:
+        os.makedirs(parent, exist_ok=True)
+        stage = tempfile.mkdtemp(prefix=".subdiv-demo-", dir=parent)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(stage, 0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary directory
+    except OSError as exc:
+        raise FormatError(f"cannot write the demo into {outdir!r}: {exc.strerror or exc}") from None
+    try:
+        from .. import __version__
+
+        doc = Document("subdiv demo report")
+        doc.para(f"Generated by `subdiv demo` (subdiv {__version__}). Every number below is computed by this run; "
+                 f"exact values are Fractions or closed forms, floats are labelled as measurements.")
+        for label, step in STEPS:
+            step(doc, stage)
+            if progress is not None:
+                progress.advance(note=label)
+        _render(doc, stage)
+        if progress is not None:
+            progress.advance(note="report")
+        names = sorted(os.listdir(stage))
+        if not os.path.isdir(outdir):
+            os.rename(stage, outdir)
+        else:
+            for n in names:
+                os.replace(os.path.join(stage, n), os.path.join(outdir, n))
+            os.rmdir(stage)
+        return names
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise

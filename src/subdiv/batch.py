@@ -64,6 +64,7 @@ def _smooth_one(fmt, item, scheme, params, options):
     import shapely
 
     from .gis import smooth
+    from .gis.wkt import to_wkt
     from .io.geojson import map_feature, parse_json
 
     if fmt == "geojsonl":
@@ -82,7 +83,7 @@ def _smooth_one(fmt, item, scheme, params, options):
         except shapely.errors.GEOSException as exc:
             raise FormatError(f"malformed WKT: {exc}") from None
         row = dict(row)
-        row[col] = shapely.to_wkt(smooth(g, scheme, **options, **params), rounding_precision=-1)
+        row[col] = to_wkt(smooth(g, scheme, **options, **params))
         return row
     if item is None:
         return None

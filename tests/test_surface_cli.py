@@ -89,3 +89,18 @@ def test_bad_files(cli, tmp_path):
     r = cli("surface", "--scheme", "dlg", "-n", "1", str(good), "-o", str(tmp_path / "r.ply"))
     assert r.returncode == 1 and "unknown output format (known: obj, stl, glb, json, npy)" in r.stderr
     assert not (tmp_path / "r.ply").exists()
+
+
+def test_torus_control_grid_refined_by_surface_command(cli, tmp_path):
+    # The control grid of `subdiv torus`, refined by the generic `subdiv surface`
+    # with the matching trig schemes, is the same exact torus.
+    ctl, mesh_out, out = tmp_path / "c.json", tmp_path / "t.obj", tmp_path / "r.npy"
+    r = cli("torus", "--major", "2", "--minor", "0.5", "--sides", "10", "6", "--levels", "3",
+            "--control", str(ctl), "-o", str(mesh_out))
+    assert r.returncode == 0, r.stderr
+    r = cli("surface", "--scheme", "siddiqi-younis", "--param", "alpha=pi/10", "--param-v", "alpha=pi/6",
+            "--levels", "3", "--closed-u", "--closed-v", str(ctl), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    R = np.load(out)
+    rho = np.hypot(R[..., 0], R[..., 1])
+    assert np.abs(np.hypot(rho - 2, R[..., 2]) - 0.5).max() < 1e-10

@@ -35,10 +35,12 @@ def encode_obj(mesh: Mesh, comment: str = "") -> str:
     out.write(f"# subdiv surface: {len(mesh.vertices)} vertices, {len(mesh.faces)} faces\n")
     for line in comment.splitlines():
         out.write(f"# {line}\n")
-    for x, y, z in mesh.vertices.tolist():
-        out.write(f"v {x!r} {y!r} {z!r}\n")
-    for x, y, z in mesh.normals.tolist():
-        out.write(f"vn {x!r} {y!r} {z!r}\n")
-    for face in (mesh.faces + 1).tolist():
-        out.write("f " + " ".join(f"{k}//{k}" for k in face) + "\n")
+    # Formatting dominates the cost; one repr per float and %-joins are the fastest pure-Python way.
+    for tag, arr in (("v", mesh.vertices), ("vn", mesh.normals)):
+        it = iter(list(map(repr, arr.ravel().tolist())))
+        out.write("".join([f"{tag} %s %s %s\n" % xyz for xyz in zip(it, it, it)]))
+    k = mesh.faces.shape[1]
+    it = iter(list(map(str, (mesh.faces + 1).ravel().tolist())))
+    line = "f " + " ".join(["%s//%s"] * k) + "\n"
+    out.write("".join([line % tuple(x for x in face for _ in (0, 1)) for face in zip(*[it] * k)]))
     return out.getvalue()

@@ -124,11 +124,12 @@ class Laurent:
             out[m * k] = c
         return Laurent(out, m * self.start)
 
-    def divide_one_plus_z(self) -> "Laurent":
+    def divide_one_plus_z(self, tol: float = 0) -> "Laurent":
         """Exact quotient by ``(1+z)``; :class:`NotDivisible` if the remainder is non-zero.
 
         Synthetic division from the low end: ``q_k = c_k - q_{k-1}``; what is
-        left after the last coefficient is ``+- p(-1)``.
+        left after the last coefficient is ``+- p(-1)``.  ``tol > 0`` (float
+        masks only) accepts a remainder of at most ``tol`` as rounding.
         """
         if self.is_zero():
             return self
@@ -137,16 +138,18 @@ class Laurent:
             prev = c - prev
             q.append(prev)
         rem = self.coeffs[-1] - prev
+        if tol and abs(rem) <= tol:
+            rem = 0
         if not _is_zero(rem):
             raise NotDivisible(self(Fraction(-1)) if not hasattr(rem, "expand") else rem)
         return Laurent(q, self.start)
 
-    def multiplicity_at_minus_one(self, limit: int = 64) -> int:
+    def multiplicity_at_minus_one(self, limit: int = 64, tol: float = 0) -> int:
         """Largest ``m`` with ``(1+z)^m`` dividing this polynomial."""
         p, m = self, 0
         while m < limit and not p.is_zero():
             try:
-                p = p.divide_one_plus_z()
+                p = p.divide_one_plus_z(tol)
             except NotDivisible:
                 break
             m += 1

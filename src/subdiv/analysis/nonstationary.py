@@ -17,7 +17,7 @@ import math
 
 from ..errors import ParameterError
 
-__all__ = ["difference_norm", "asymptotic_equivalence"]
+__all__ = ["difference_norm", "asymptotic_equivalence", "smoothness_by_equivalence"]
 
 
 def difference_norm(mk, a) -> float:
@@ -76,9 +76,59 @@ def asymptotic_equivalence(scheme, stationary_mask, m: int, levels: int = 12) ->
     rate = math.exp(sum(math.log(q) for q in tail) / len(tail)) if tail else 0.0
     q = 2.0 ** m * rate
     partial = sum(terms)
-    summable = q < 1
+    # Within 1e-3 of 1 the terms do not visibly decay: report that as not summable.
+    summable = q < 1 - 1e-3
     estimate = partial + (terms[-1] * q / (1 - q) if summable else math.inf)
     return {"m": m, "levels": levels, "same_support": same_support, "norms": norms, "terms": terms,
             "partial_sum": partial, "rate": rate, "order": (-math.log2(rate) if rate > 0 else math.inf),
             "summable": summable, "estimate": estimate, "arithmetic": "float",
             "note": f"terms behave like (2^{m} * {rate:.6g})^k = {q:.6g}^k"}
+
+
+def _divide(mask, j, tol):
+    """``(2/(1+z))^j`` times the mask's symbol, as a Mask (tol: rounding accepted for float masks)."""
+    from ..mask import Mask
+    from .laurent import Laurent
+
+    b = Laurent.of_mask(mask)
+    for _ in range(j):
+        b = b.divide_one_plus_z(tol) * 2
+    return Mask(b.coeffs, b.start)
+
+
+def smoothness_by_equivalence(scheme, stationary_mask, levels: int = 12) -> dict:
+    """Largest C^n the asymptotic-equivalence route proves (numerical estimate of the series).
+
+    For ``j = 0, 1, ...`` while every ``a^k`` is divisible by ``(1+z)^j``, take
+    ``b^k = (2/(1+z))^j a^k`` and ``b = (2/(1+z))^j a`` (seed 001, Lemmas 4.3-4.4
+    use ``j = 1``).  If ``S_b`` is C^m (exact Theorem-3 test) and
+    ``sum_k 2^{mk} ||S_{b^k} - S_b||`` converges, the non-stationary scheme is
+    C^{m+j} (Dyn & Levin 1995, Theorems 8 and 2.4 of seed 001).  Reports the
+    best ``m + j`` and each attempt.
+    """
+    from .laurent import NotDivisible
+    from .report import analyze_mask
+
+    attempts = []
+    best = -1
+    for j in range(0, 16):
+        try:
+            bk = [_divide(scheme.mask(k), j, 1e-12) for k in range(levels)]
+            b = _divide(stationary_mask, j, 0)
+        except NotDivisible:
+            break
+        sub = type(scheme)(f"{scheme.name}/d{j}", {}, lambda k, bk=bk: bk[k] if k < len(bk) else bk[-1],
+                           stationary=False)
+        cb = analyze_mask(b)["continuity"]
+        for m in range(cb, -1, -1):
+            r = asymptotic_equivalence(sub, b, m, levels)
+            if r["summable"]:
+                attempts.append({"factors": j, "m": m, "stationary_continuity": cb, "rate": r["rate"],
+                                 "estimate": r["estimate"], "proves": m + j})
+                best = max(best, m + j)
+                break
+        else:
+            attempts.append({"factors": j, "m": None, "stationary_continuity": cb, "proves": None})
+    return {"continuity": best, "attempts": attempts, "arithmetic": "float",
+            "note": "C^(m+j) from 2^(mk) ||S_(b^k) - S_b|| summable, b = (2/(1+z))^j a; "
+                    "the series is estimated from its first terms"}

@@ -13,7 +13,7 @@ is a maximum of sums of |affine| pieces.  Hence:
   and returned with SymPy inequalities for the edges.
 
 The family is recovered from the registry's own mask builder (no weight is
-re-typed): ``a(p) = a(0) + sum_j p_j (a(e_j) - a(0))``, checked at one more point.
+re-typed): ``a(p) = a(0) + sum_j p_j (a(h e_j) - a(0))/h``, checked at one more point.
 """
 
 from __future__ import annotations
@@ -37,17 +37,19 @@ def affine_family(name: str, params: tuple):
     syms = sp.symbols(" ".join(params))
     syms = syms if isinstance(syms, tuple) else (syms,)
     zero = {p: Fraction(0) for p in params}
+    h = Fraction(1, 8)  # small steps: the registry refuses provably divergent parameters
     base = scheme(name, **zero).mask()
-    dirs = [scheme(name, **{**zero, p: Fraction(1)}).mask() for p in params]
+    dirs = [scheme(name, **{**zero, p: h}).mask() for p in params]
     lo = min([base.start] + [d.start for d in dirs])
     hi = max([base.end] + [d.end for d in dirs])
 
     def rat(c):
         return sp.Rational(c.numerator, c.denominator)
 
-    coeffs = [rat(base[i]) + sum((s * (rat(d[i]) - rat(base[i])) for s, d in zip(syms, dirs)), sp.Integer(0))
+    coeffs = [rat(base[i]) + sum((s * (rat(d[i]) - rat(base[i])) / rat(h) for s, d in zip(syms, dirs)),
+                                 sp.Integer(0))
               for i in range(lo, hi + 1)]
-    probe = {p: Fraction(k + 2, k + 3) for k, p in enumerate(params)}
+    probe = {p: Fraction(k + 1, k + 5) for k, p in enumerate(params)}
     check = scheme(name, **probe).mask()
     sub = {s: rat(probe[p]) for s, p in zip(syms, params)}
     if any(sp.expand(c.subs(sub)) != rat(check[i]) for c, i in zip(coeffs, range(lo, hi + 1))):

@@ -83,7 +83,7 @@ class Report:
                   "| C^n | mask of S_(n+1) | L | norm of (S_(n+1)/2)^L | result |", "|---|---|---|---|---|"]
         for p in d["proof"]:
             m = p["mask"]
-            mtxt = "-" if m is None else f"{' '.join(m['coefficients'])} @ {m['start']}"
+            mtxt = "-" if m is None else f"{' '.join(str(c) for c in m['coefficients'])} @ {m['start']}"
             lines.append(f"| C^{p['order']} | {mtxt} | {p['L'] if p['L'] else '-'} | "
                          f"{p['norm'] if p['norm'] is not None else '-'} | "
                          f"{'proven' if p['passed'] else p['reason']} |")
@@ -92,7 +92,8 @@ class Report:
         if self.asymptotic is not None:
             a = self.asymptotic
             lines += ["", f"Asymptotic equivalence (m = {a['m']}): observed rate {a['rate']:.6g}, "
-                          f"series {'summable' if a['summable'] else 'not summable'} ({a['note']})."]
+                          f"series {'summable' if a['summable'] else 'not summable'} ({a['note']}); "
+                          f"the equivalence route proves C^{a['smoothness']['continuity']} (numerical estimate)."]
         return "\n".join(lines) + "\n"
 
 
@@ -109,35 +110,39 @@ def _analyze_exact(mask: Mask, max_L: int) -> dict:
 
     a = Laurent.of_mask(mask)
     even, odd = mask.rule_sums()
-    sum_rules = even == 1 and odd == 1
+    sum_rules = abs(even - 1) <= 1e-12 and abs(odd - 1) <= 1e-12 if not mask.is_exact else even == 1 and odd == 1
     notes = []
+    tol = 0
     if not mask.is_exact:
-        notes.append("float mask: analysed exactly as the given binary floating-point numbers")
+        tol = 1e-12 * max(abs(float(x)) for x in mask.coeffs)
+        notes.append(f"float mask: divisibility and moments accepted up to rounding ({tol:.1e}); "
+                     "the results are numerical, not proofs")
     c = Fraction(mask.start + mask.end, 2)
     sup = support(a)
-    d = {"exact": mask.is_exact, "sum_rules": sum_rules, "rule_sums": [_s(Fraction(even)), _s(Fraction(odd))],
+    d = {"exact": mask.is_exact, "sum_rules": sum_rules, "rule_sums": [_s(even) if mask.is_exact else float(even), _s(odd) if mask.is_exact else float(odd)],
          "symmetric": is_symmetric(a), "interpolating": is_interpolating(a),
          "parametrisation": "primal" if c.denominator == 1 else "dual",
-         "centre": _s(c), "support": [_s(sup[0]), _s(sup[1])], "max_L": max_L}
+         "centre": _s(c), "support": [_s(sup[0]), _s(sup[1])], "max_L": max_L,
+         "arithmetic": "exact" if mask.is_exact else "float"}
     if not sum_rules:
         notes.append(f"sum rules fail (even sum {even}, odd sum {odd}); they are necessary for "
                      "convergence (seed 000, Theorem 1), so the scheme does not converge")
-        d.update(converges=False, continuity=-1, proof=[], generation_degree=generation_degree(a),
+        d.update(converges=False, continuity=-1, proof=[], generation_degree=generation_degree(a, tol),
                  reproduction_degree=-1, tau=None, reproduction_degree_engine=-1, holder=None,
                  limit_position=None, limit_tangent=None, notes=notes)
         return d
-    cont, proofs = prove_continuity(a, max_L)
+    cont, proofs = prove_continuity(a, max_L, tol=tol)
     t = tau(a)
-    rep = reproduction_degree(a)
-    rep_engine = reproduction_degree(a, c)
-    if t != c:
+    rep = reproduction_degree(a, tol=tol)
+    rep_engine = reproduction_degree(a, c, tol=tol)
+    if abs(t - c) > max(tol, 0):
         notes.append(f"tau = a'(1)/2 = {t} differs from the mask centre {c}: the engine places outputs "
                      f"at the centre, where polynomials of degree <= {rep_engine} are reproduced")
-    pos, tan = limit_stencils(a) if cont >= 0 else (None, None)
+    pos, tan = limit_stencils(a) if cont >= 0 and mask.is_exact else (None, None)
     if cont < 1:
         tan = None
     d.update(converges=True if cont >= 0 else None, continuity=cont,
-             proof=[p.to_dict() for p in proofs], generation_degree=generation_degree(a),
+             proof=[p.to_dict() for p in proofs], generation_degree=generation_degree(a, tol),
              reproduction_degree=rep, tau=_s(t), reproduction_degree_engine=rep_engine,
              holder=holder_bounds(a) if cont >= 0 else None,
              limit_position=_stencil_json(pos), limit_tangent=_stencil_json(tan), notes=notes)
@@ -225,13 +230,16 @@ def analyze(scheme_or_mask, max_L: int = DEFAULT_MAX_L, levels: int = 4, limit_m
         per_level.append(d)
     data = dict(per_level[0])
     data["notes"] = list(data["notes"]) + [
-        "non-stationary scheme: the top-level fields describe the level-0 mask alone; "
-        "see 'levels' and 'asymptotic_equivalence'"]
+        "non-stationary scheme: 'continuity' comes from asymptotic equivalence to the stationary limit "
+        "(a numerical estimate of the series); the other top-level fields describe the level-0 mask, "
+        "see 'levels' for every level"]
+    data["continuity"] = -1
+    data["continuity_basis"] = "none (no stationary limit known)"
     asym = None
     if limit_mask is None and s.name in STATIONARY_LIMITS:
         limit_mask = make_scheme(STATIONARY_LIMITS[s.name]).mask()
     if limit_mask is not None:
-        from .nonstationary import asymptotic_equivalence
+        from .nonstationary import asymptotic_equivalence, smoothness_by_equivalence
 
         limit_mask = _as_mask(limit_mask)
         lim = analyze_mask(limit_mask, max_L)
@@ -239,4 +247,10 @@ def analyze(scheme_or_mask, max_L: int = DEFAULT_MAX_L, levels: int = 4, limit_m
         asym = asymptotic_equivalence(s, limit_mask, m, levels=12)
         asym["stationary_continuity"] = lim["continuity"]
         asym["stationary_mask"] = limit_mask.to_json()
+        route = smoothness_by_equivalence(s, limit_mask, levels=12)
+        asym["smoothness"] = route
+        data["continuity"] = route["continuity"]
+        data["converges"] = True if route["continuity"] >= 0 else None
+        data["continuity_basis"] = ("asymptotic equivalence (Dyn & Levin 1995), series estimated "
+                                    "numerically from 12 levels")
     return Report(s.name, dict(s.params), s.mask(0), data, per_level, asym)

@@ -31,7 +31,7 @@ __all__ = ["generation_degree", "tau", "reproduction_degree"]
 _MAX = 64
 
 
-def generation_degree(a: Laurent) -> int:
+def generation_degree(a: Laurent, tol: float = 0) -> int:
     """``m - 1`` for the multiplicity ``m`` of the zero of ``a`` at ``z = -1``.
 
     Examples
@@ -39,7 +39,7 @@ def generation_degree(a: Laurent) -> int:
     >>> generation_degree(Laurent([1, 4, 6, 4, 1], -2) * Fraction(1, 8))
     3
     """
-    return a.multiplicity_at_minus_one(_MAX) - 1
+    return a.multiplicity_at_minus_one(_MAX, tol) - 1
 
 
 def tau(a: Laurent) -> Fraction:
@@ -47,7 +47,7 @@ def tau(a: Laurent) -> Fraction:
     return sum((i * c for i, c in a.items()), Fraction(0)) / 2
 
 
-def reproduction_degree(a: Laurent, shift=None) -> int:
+def reproduction_degree(a: Laurent, shift=None, tol: float = 0) -> int:
     """Largest d such that the scheme reproduces polynomials of degree <= d.
 
     Parameters
@@ -56,6 +56,8 @@ def reproduction_degree(a: Laurent, shift=None) -> int:
         The symbol.
     shift : Fraction, optional
         Parameter placement ``c`` of the outputs; default :func:`tau`.
+    tol : float
+        Float masks only: moments within ``tol`` count as equal.
 
     Returns
     -------
@@ -70,13 +72,13 @@ def reproduction_degree(a: Laurent, shift=None) -> int:
     >>> reproduction_degree(Laurent.of_mask(dlg_mask()))
     3
     """
-    c = tau(a) if shift is None else Fraction(shift)
-    limit = generation_degree(a)
+    c = tau(a) if shift is None else shift
+    limit = generation_degree(a, tol)
     d = -1
     for l in range(0, max(limit, -1) + 1):
         for e in (0, 1):
             s = sum((coef * ((c - m) / 2) ** l for m, coef in a.items() if (m - e) % 2 == 0), Fraction(0))
-            if s != (1 if l == 0 else 0):
+            if abs(s - (1 if l == 0 else 0)) > tol:
                 return d
         d = l
     return d

@@ -26,7 +26,7 @@ DEFAULT_MAX_L = 8
 """Largest L tried by default: the L-step mask has about ``2^L * len(a)`` coefficients."""
 
 
-def divided_difference(a: Laurent, n: int) -> Laurent:
+def divided_difference(a: Laurent, n: int, tol: float = 0) -> Laurent:
     """The symbol ``(2z/(1+z))^n a(z)`` of the n-th divided-difference scheme.
 
     Raises :class:`~subdiv.analysis.laurent.NotDivisible` when ``(1+z)^n``
@@ -43,7 +43,7 @@ def divided_difference(a: Laurent, n: int) -> Laurent:
     """
     b = a
     for _ in range(n):
-        b = (b.divide_one_plus_z() * 2).shift(1)
+        b = (b.divide_one_plus_z(tol) * 2).shift(1)
     return b
 
 
@@ -107,18 +107,20 @@ class OrderProof:
     reason: str = ""
 
     def to_dict(self) -> dict:
+        exact = self.mask is None or all(isinstance(c, (int, Fraction)) for c in self.mask.coeffs)
+        num = str if exact else float  # float masks: their norms are binary fractions, shown as floats
         return {"order": self.n, "divided_difference": self.n + 1,
                 "mask": None if self.mask is None else {
-                    "start": self.mask.start, "coefficients": [str(c) for c in self.mask.coeffs]},
+                    "start": self.mask.start, "coefficients": [num(c) for c in self.mask.coeffs]},
                 "passed": self.passed, "L": self.L,
-                "norm": None if self.norm is None else str(self.norm),
-                "norms": [[L, str(v)] for L, v in self.norms], "reason": self.reason}
+                "norm": None if self.norm is None else num(self.norm),
+                "norms": [[L, num(v)] for L, v in self.norms], "reason": self.reason}
 
 
-def test_order(a: Laurent, n: int, max_L: int = DEFAULT_MAX_L) -> OrderProof:
-    """Try to prove C^n with ``L = 1..max_L``."""
+def test_order(a: Laurent, n: int, max_L: int = DEFAULT_MAX_L, tol: float = 0) -> OrderProof:
+    """Try to prove C^n with ``L = 1..max_L`` (``tol``: rounding accepted in float masks)."""
     try:
-        d = divided_difference(a, n + 1)
+        d = divided_difference(a, n + 1, tol)
     except NotDivisible as exc:
         return OrderProof(n, None, False, None, None, (),
                           f"(1+z)^{n + 1} does not divide a(z): {exc}; S_{n + 1} does not exist, "
@@ -133,7 +135,7 @@ def test_order(a: Laurent, n: int, max_L: int = DEFAULT_MAX_L) -> OrderProof:
                       f"||(S_{n + 1}/2)^L||_inf >= 1 for every L <= {max_L} (test inconclusive)")
 
 
-def prove_continuity(a: Laurent, max_L: int = DEFAULT_MAX_L, max_order: int = 32):
+def prove_continuity(a: Laurent, max_L: int = DEFAULT_MAX_L, max_order: int = 32, tol: float = 0):
     """Largest n for which the test proves C^n (-1 if not even convergence), and every proof tried.
 
     Orders are tried from 0 upwards and the search stops at the first failure,
@@ -148,7 +150,7 @@ def prove_continuity(a: Laurent, max_L: int = DEFAULT_MAX_L, max_order: int = 32
     proofs = []
     best = -1
     for n in range(max_order + 1):
-        p = test_order(a, n, max_L)
+        p = test_order(a, n, max_L, tol)
         proofs.append(p)
         if not p.passed:
             break

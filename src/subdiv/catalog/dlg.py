@@ -23,10 +23,20 @@ def dlg_mask(w=F(1, 16)) -> Mask:
     return Mask.from_rules([1], 0, [-w, half + w, half + w, -w], -1)
 
 
+def _check_w(w):
+    # Refuse only tensions for which divergence is proven (docs/analysis.md, "Divergent parameters").
+    from ..analysis.divergence import divergence_witness
+    from ..errors import ParameterError
+
+    why = divergence_witness(dlg_mask(w))
+    if why is not None:
+        raise ParameterError(f"DLG with w={w} diverges: {why} (the exact L = 1 test proves convergence for -1/4 < w < 1/4)")
+
+
 register(SchemeSpec(
     name="dlg",
     build=dlg_mask,
-    params=(Param("w", "number", F(1, 16), "tension (1/16 reproduces cubics)"),),
+    params=(Param("w", "number", F(1, 16), "tension (1/16 reproduces cubics)", _check_w),),
     summary="Dyn-Levin-Gregory four-point interpolatory scheme",
     reference="Dyn, Levin & Gregory (1987), CAGD 4:257-268",
     aliases=("four-point",),

@@ -38,9 +38,21 @@ def tan_mask(u=F(1), v=F(0)) -> Mask:
     return Mask.from_rules(even, -2, odd, -2)
 
 
+def _checked_tan_mask(u=F(1), v=F(0)) -> Mask:
+    # Both parameters together decide divergence, so the check sits here, not in a Param.
+    from ..analysis.divergence import divergence_witness
+    from ..errors import ParameterError
+
+    m = tan_mask(u, v)
+    why = divergence_witness(m)
+    if why is not None:
+        raise ParameterError(f"scheme (4) with u={u}, v={v} diverges: {why}")
+    return m
+
+
 register(SchemeSpec(
     name="tan",
-    build=tan_mask,
+    build=_checked_tan_mask,
     params=(Param("u", "number", F(1), "first shape parameter"),
             Param("v", "number", F(0), "second shape parameter")),
     summary="Tan-Wang-Shi five-point approximating scheme with two parameters",

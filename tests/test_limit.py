@@ -92,3 +92,29 @@ def test_open_curve_and_errors():
         evaluate([[0, 0], [1, 1]], "dlg", [0.5])
     with pytest.raises(ParameterError, match="not a finite number"):
         evaluate(p, "dlg", ["x"])
+
+
+def test_basic_limit_function_cubic_bspline_closed_form():
+    from subdiv.limit import basic_limit_function
+
+    t, phi = basic_limit_function("bspline", levels=6)
+    # centred cubic B-spline: (2-|t|)^3/6 - 4 (1-|t|)_+^3 / 6
+    a = np.abs(t)
+    want = np.clip(2 - a, 0, None) ** 3 / 6 - 4 * np.clip(1 - a, 0, None) ** 3 / 6
+    assert np.abs(phi - want).max() < 1e-12
+    assert t.min() == -2 and t.max() == 2
+
+
+def test_basic_limit_function_matches_evaluate_and_sums_to_one():
+    from subdiv.limit import basic_limit_function
+
+    for name in ("dfh", "tan4", "dlg"):
+        t, phi = basic_limit_function(name, levels=5)
+        n = 40
+        p = np.zeros(n)
+        p[20] = 1.0
+        assert np.abs(evaluate(p, name, t + 20) - phi).max() < 1e-12
+        # partition of unity: integer shifts sum to one at every parameter
+        s = subdiv.scheme(name)
+        ones = evaluate(np.ones(n), s, t + 20)
+        assert np.abs(ones - 1).max() < 1e-12

@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import ParameterError, PointsError
 
-__all__ = ["evaluate", "limit_points"]
+__all__ = ["evaluate", "limit_points", "basic_limit_function"]
 
 MAX_LEVEL = 60
 
@@ -179,3 +179,47 @@ def limit_points(points, scheme, closed: bool = True, derivative: bool = False):
 
     P, _ = as_points(points)
     return evaluate(points, scheme, np.arange(len(P)), closed=closed, derivative=derivative)
+
+
+def basic_limit_function(scheme, levels: int = 8, limit: bool = True):
+    """Samples ``(t, phi(t))`` of the basic limit function, from the engine on a unit impulse.
+
+    The impulse sits at parameter 0 of a closed polygon wide enough that the
+    support does not wrap.  With ``limit=True`` the exact limit-position
+    stencil is applied to the level-``levels`` points, so the values are the
+    limit function itself at the dyadic parameters (not level-K points).
+
+    Returns
+    -------
+    t, values : ndarray
+        Parameters in ``[lo, hi]`` of the support (engine parametrisation,
+        see :func:`subdiv.analysis.support.support`) and the values there.
+
+    Examples
+    --------
+    >>> t, phi = basic_limit_function("bspline", levels=2)
+    >>> float(phi[t == 0][0]), float(phi[t == 1][0])
+    (0.6666666666666666, 0.16666666666666666)
+    """
+    from .analysis.eigen import limit_stencils
+    from .analysis.laurent import Laurent
+    from .engine.validate import as_levels
+
+    s = _scheme(scheme)
+    levels = as_levels(levels)
+    mask = s.mask()
+    width = mask.end - mask.start
+    n = 2 * width + 8
+    j0 = n // 2
+    p = np.zeros(n)
+    p[j0] = 1.0
+    out = s.refine(p, levels=levels, closed=True)
+    N = len(out)
+    c = Fraction(mask.start + mask.end, 2)
+    t = (np.arange(N) - float(c) * (2 ** levels - 1)) / 2 ** levels - j0
+    if limit:
+        _stencils(mask, False)  # refuses schemes whose convergence is not proven
+        pos, _ = limit_stencils(Laurent.of_mask(mask))
+        out = sum(float(w) * np.roll(out, -r) for r, w in pos.items())
+    keep = (t >= -width / 2 - 1e-12) & (t <= width / 2 + 1e-12)
+    return t[keep], out[keep]

@@ -11,7 +11,7 @@ from fractions import Fraction
 
 from .common import new_figure, save_figure
 
-__all__ = ["plot_tan_regions", "plot_dlg_regions"]
+__all__ = ["plot_tan_regions", "plot_dlg_regions", "plot_basic_limit_functions"]
 
 _COLOURS = ["#c6dbef", "#9ecae1", "#6baed6", "#3182bd", "#e6550d", "#a63603", "#54278f", "#000000"]
 
@@ -98,4 +98,23 @@ def plot_dlg_regions(stem: str, orders=(0, 1)) -> list:
     ax.set_xlim(-0.4, 0.4)
     ax.set_xlabel("w")
     ax.set_title("DLG four-point scheme: C^n proven with L = 1")
+    return save_figure(fig, stem)
+
+
+def plot_basic_limit_functions(stem: str, names=("bspline", "dlg", "dfh", "tan4"), levels: int = 7) -> list:
+    """Basic limit functions of some schemes (exact limit values at dyadic points); ``stem.png/.svg``.
+
+    Kept beside the region plots because both draw what :mod:`subdiv.analysis` proves.
+    """
+    from ..limit import basic_limit_function
+
+    fig, axes = new_figure(size=(6.0, 3.5))
+    ax = axes[0][0]
+    for name in names:
+        t, phi = basic_limit_function(name, levels=levels)
+        ax.plot(t, phi, lw=1.2, label=name)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("t (control point at 0)")
+    ax.set_title("basic limit functions")
+    ax.legend(fontsize=8)
     return save_figure(fig, stem)

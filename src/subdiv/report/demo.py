@@ -185,10 +185,20 @@ def _closeness(doc: Document, out: str) -> None:
     doc.table(["polygon", "scheme", "Hausdorff distance to polygon", "max distance of a control point"], rows,
               "Closeness (limit curve = refinement level 7)")
     n = len(polys)
+
+    def verdict(k, other):
+        if k == n:
+            return f"the claim holds against {other}"
+        if k == 0:
+            return f"the claim is refuted against {other}"
+        return f"the claim holds against {other} only on some polygons"
+
     doc.para(f"Seed 000 claims scheme (5) stays closer to the control polygon than DFH and the cubic B-spline. "
              f"Measured by Hausdorff distance, scheme (5) is closer than the cubic B-spline on "
-             f"{wins['bspline(degree=3)']} of {n} polygons and closer than DFH on {wins['dfh']} of {n}: the claim "
-             f"holds against the B-spline and is refuted against DFH, which nearly interpolates its control points.")
+             f"{wins['bspline(degree=3)']} of {n} polygons and closer than DFH on {wins['dfh']} of {n}: "
+             f"{verdict(wins['bspline(degree=3)'], 'the cubic B-spline')}; "
+             f"{verdict(wins['dfh'], 'DFH')}. DFH, which reproduces cubics, nearly interpolates its control points "
+             f"(compare the last column).")
 
 
 def _curvature(doc: Document, out: str) -> None:
@@ -285,6 +295,8 @@ def build_demo(outdir: str, progress=None) -> list:
         if progress is not None:
             progress.advance(note="report")
         names = sorted(os.listdir(stage))
+        for n in names:  # atomic writes create private files; a report is meant to be shared
+            os.chmod(os.path.join(stage, n), 0o666 & ~umask)
         if not os.path.isdir(outdir):
             os.rename(stage, outdir)
         else:

@@ -217,6 +217,8 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
     elif fast.backend() != "compiled":
         fast.warn_fallback()
         dst[...] = reference.refine(P, setting.steps, mode)
+    elif mode == "closed":
+        setting.plan(mode).run_one(P, dst)
     else:
         _refine_packed(setting, mode, P, np.zeros(1, np.int64), np.array([n], np.int64), dst,
                        np.zeros(1, np.int64), np.array([count], np.int64))
@@ -244,33 +246,38 @@ def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> Non
         out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
 
 
-def _pack(curves) -> tuple:
-    """Curves as one flat float64 buffer, start rows and lengths, and whether they were 1-D."""
+def _groups(curves) -> list:
+    """Curves packed by shape kind: ``[(X, ns, flat, indices), ...]``, one entry per (d, 1-D or not).
+
+    The common case (a list of 2-D numeric arrays of one dimension, or one 3-D
+    array) is packed with a few C-level numpy calls; anything else is
+    validated curve by curve, with errors naming the curve.
+    """
     if isinstance(curves, np.ndarray) and curves.ndim == 3 and curves.dtype.kind in "fiu":
         k, n, d = curves.shape
         X = np.ascontiguousarray(curves, dtype=np.float64).reshape(k * n, d)
-        ns = np.full(k, n, dtype=np.int64)
-        return X, ns, False
+        return [(X, np.full(k, n, dtype=np.int64), False, np.arange(k))]
     curves = list(curves)
-    fast_ok = all(type(c) is np.ndarray and c.ndim == 2 and c.dtype.kind in "fiu" for c in curves)
-    if not fast_ok:
-        curves, flats = _validate_each(curves)
-        if len(set(flats)) > 1:
-            raise PointsError("curves mix 1-D and 2-D arrays; give all as (n,) or all as (n, d)")
-        flat = flats[0] if flats else False
+    if not curves:
+        return []
+    if all(type(c) is np.ndarray and c.ndim == 2 and c.dtype.kind in "fiu" for c in curves):
+        flats = None
     else:
-        flat = False
+        curves, flats = _validate_each(curves)
     ns = np.fromiter((len(c) for c in curves), dtype=np.int64, count=len(curves))
     dims = np.fromiter((c.shape[1] for c in curves), dtype=np.int64, count=len(curves))
-    if len(curves) and (dims != dims[0]).any():
-        k = int(np.flatnonzero(dims != dims[0])[0])
-        raise PointsError(f"curve {k}: has {dims[k]} coordinates but curve 0 has {dims[0]}")
-    if (ns == 0).any():
-        raise PointsError(f"curve {int(np.flatnonzero(ns == 0)[0])}: no points given")
-    if (dims == 0).any():
-        raise PointsError(f"curve {int(np.flatnonzero(dims == 0)[0])}: points have no coordinates (shape (n, 0))")
-    X = np.concatenate(curves).astype(np.float64, copy=False) if curves else np.zeros((0, 1))
-    return X, ns, flat
+    for bad, what in ((ns == 0, "no points given"), (dims == 0, "points have no coordinates (shape (n, 0))")):
+        if bad.any():
+            raise PointsError(f"curve {int(np.flatnonzero(bad)[0])}: {what}")
+    kinds = dims if flats is None else dims * 2 + np.array(flats, dtype=np.int64)
+    groups = []
+    for kind in np.unique(kinds):
+        idx = np.flatnonzero(kinds == kind) if len(np.unique(kinds)) > 1 else np.arange(len(curves))
+        part = [curves[i] for i in idx] if len(idx) < len(curves) else curves
+        X = np.concatenate(part).astype(np.float64, copy=False)
+        flat = flats is not None and bool(flats[idx[0]])
+        groups.append((X, ns[idx], flat, idx))
+    return groups
 
 
 def _validate_each(curves) -> tuple:
@@ -304,24 +311,33 @@ def refine_many(curves, scheme, levels: int = 1, closed: bool = True, boundary=N
     levels = as_levels(levels)
     mode = _mode(closed, boundary)
     setting = _setting(scheme, levels, first_level)
-    X, ns, flat = _pack(curves)
-    if len(ns) == 0:
-        return []
-    if not np.isfinite(X).all():
-        row = int(np.argwhere(~np.isfinite(X))[0][0])
-        k = int(np.searchsorted(np.cumsum(ns), row, side="right"))
-        raise PointsError(f"curve {k}: point {row - int(ns[:k].sum())} has a NaN or infinite coordinate")
-    need = setting.need(mode)
-    if (ns < need).any():
-        k = int(np.flatnonzero(ns < need)[0])
-        raise PointsError(f"curve {k}: {_too_few(setting, mode, levels, int(ns[k]), need)}")
-    counts = setting.count(mode, ns)
+    groups = _groups(curves)
+    prepared = []
+    for X, ns, flat, idx in groups:
+        if not np.isfinite(X).all():
+            row = int(np.argwhere(~np.isfinite(X))[0][0])
+            j = int(np.searchsorted(np.cumsum(ns), row, side="right"))
+            raise PointsError(f"curve {int(idx[j])}: point {row - int(ns[:j].sum())} has a NaN or infinite coordinate")
+        need = setting.need(mode)
+        if (ns < need).any():
+            j = int(np.flatnonzero(ns < need)[0])
+            raise PointsError(f"curve {int(idx[j])}: {_too_few(setting, mode, levels, int(ns[j]), need)}")
+        prepared.append(setting.count(mode, ns))
+    check_output_size(sum(int(c.sum()) * g[0].shape[1] for c, g in zip(prepared, groups)), 1)
+    results = [None] * sum(len(g[3]) for g in groups)
+    for (X, ns, flat, idx), counts in zip(groups, prepared):
+        for k, r in zip(idx.tolist(), _refine_group(setting, mode, X, ns, counts, flat)):
+            results[k] = r
+    return results
+
+
+def _refine_group(setting, mode, X, ns, counts, flat) -> list:
+    """Refine curves of one dimension packed in ``X``; a list of views into one output buffer."""
     d = X.shape[1]
-    check_output_size(int(counts.sum()), d)
     starts = fast._starts(ns)
     out_starts = fast._starts(counts)
     out = np.empty((int(counts.sum()), d))
-    if not levels:
+    if not setting.levels:
         out[...] = X
     elif fast.backend() != "compiled":
         fast.warn_fallback()

@@ -106,7 +106,13 @@ static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ss
                         acc[v] += *(const v4d *)(w + 4 * v) *                           \
                                   *(const v4d *)(x + 4 * (v % NPAT(D)));                \
                 double *o = out + (q * P + r0) * (D);                                   \
-                for (int v = 0; v < NACC(D, NB); v++) PUT4(o + 4 * v, acc[v]);          \
+                if (r0 + (NB) <= P) {                                                   \
+                    for (int v = 0; v < NACC(D, NB); v++) PUT4(o + 4 * v, acc[v]);      \
+                } else { /* last, partial block: padding phases are not stored */       \
+                    double tmp[4 * NACC(D, NB)];                                        \
+                    for (int v = 0; v < NACC(D, NB); v++) *(v4d *)(tmp + 4 * v) = acc[v]; \
+                    memcpy(o, tmp, sizeof(double) * (size_t)((P - r0) * (D)));          \
+                }                                                                       \
             }                                                                           \
         }                                                                               \
     }
@@ -125,16 +131,18 @@ static void expand(const double *X, Py_ssize_t d, Py_ssize_t rows, double *pat)
 }
 #endif
 
-static int get_buffer(PyObject *obj, Py_buffer *view, int writable, const char *what)
+/* A C-contiguous buffer of 8-byte items: float64 if `integer` is 0, else int64. */
+static int get_buffer(PyObject *obj, Py_buffer *view, int writable, int integer, const char *what)
 {
     int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
     if (PyObject_GetBuffer(obj, view, flags) < 0) return -1;
-    if (view->itemsize != 8 || view->format == NULL ||
-        (strcmp(view->format, "d") != 0 && strcmp(view->format, "<d") != 0 &&
-         strcmp(view->format, "=d") != 0 && strcmp(view->format, "q") != 0 &&
-         strcmp(view->format, "l") != 0 && strcmp(view->format, "<q") != 0 &&
-         strcmp(view->format, "<l") != 0)) {
-        PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous float64/int64 buffer", what);
+    const char *f = view->format ? view->format : "B";
+    if (*f == '<' || *f == '=' || *f == '@') f++;
+    int ok = view->itemsize == 8 && (integer ? (strcmp(f, "q") == 0 || strcmp(f, "l") == 0)
+                                             : strcmp(f, "d") == 0);
+    if (!ok) {
+        PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous %s buffer", what,
+                     integer ? "int64" : "float64");
         PyBuffer_Release(view);
         return -1;
     }
@@ -161,10 +169,10 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
         return NULL;
     }
     Py_buffer xv, wv, sv, ov;
-    if (get_buffer(xo, &xv, 0, "X") < 0) return NULL;
-    if (get_buffer(wo, &wv, 0, "W") < 0) { PyBuffer_Release(&xv); return NULL; }
-    if (get_buffer(so, &sv, 0, "segs") < 0) { PyBuffer_Release(&xv); PyBuffer_Release(&wv); return NULL; }
-    if (get_buffer(oo, &ov, 1, "out") < 0) {
+    if (get_buffer(xo, &xv, 0, 0, "X") < 0) return NULL;
+    if (get_buffer(wo, &wv, 0, 0, "W") < 0) { PyBuffer_Release(&xv); return NULL; }
+    if (get_buffer(so, &sv, 0, 1, "segs") < 0) { PyBuffer_Release(&xv); PyBuffer_Release(&wv); return NULL; }
+    if (get_buffer(oo, &ov, 1, 0, "out") < 0) {
         PyBuffer_Release(&xv); PyBuffer_Release(&wv); PyBuffer_Release(&sv); return NULL;
     }
     PyObject *result = NULL;
@@ -199,10 +207,10 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
         int64_t xb = SG[3 * s], nq = SG[3 * s + 1], orow = SG[3 * s + 2];
         const double *xs = X + xb * d;
         double *os = out + orow * d;
-        /* The vector loops need whole blocks of phases; non-temporal stores
-         * need 16-byte aligned rows (every block start is, if the segment's is). */
+        /* Non-temporal stores need 16-byte aligned rows (every block start
+         * is, if the segment's is, except a partial last block: memcpy). */
 #ifdef HAVE_V4D
-        if (P % 16 == 0 && d <= 4 && nq > 0) {
+        if (d <= 4 && nq > 0) {
             int st = stream && ((uintptr_t)os) % 16 == 0;
             Py_ssize_t rows = nq + T - 1;
             double *pat = (double *)malloc(sizeof(double) * 4 * NPAT(d) * rows);

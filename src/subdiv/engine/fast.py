@@ -26,7 +26,7 @@ from fractions import Fraction
 import numpy as np
 
 from . import reference
-from .fused import stages
+from .fused import matrix_table, stages
 
 try:
     from . import _kernel
@@ -38,7 +38,7 @@ else:
 
 __all__ = ["backend", "ClosedPlan", "OpenPlan"]
 
-_MATRIX_MAX = 1 << 20  # largest cached whole-curve matrix (entries) for short open curves
+_MATRIX_MAX = 1 << 18  # largest whole-curve matrix (entries) kept for short open curves
 _warned = False
 
 
@@ -77,19 +77,24 @@ def _ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
     return base + np.arange(total)
 
 
+def _segs(xb, nq, orow) -> np.ndarray:
+    """Segment table of the kernel: rows (first input row, blocks, first output row)."""
+    return np.ascontiguousarray(np.stack([xb, nq, orow], axis=1), dtype=np.int64)
+
+
 _VECTOR_DIMS = 4  # the kernel has register-blocked loops for d = 1..4
 
 
 def _run(table, X, segs, dst) -> None:
     d = X.shape[1]
-    segs = np.ascontiguousarray(segs, dtype=np.int64)
     if d <= _VECTOR_DIMS:
         _kernel.polyphase(X, d, table.interleaved(d), table.P, segs, dst)
         return
     # Wider points: one coordinate at a time through the d = 1 loop (the
-    # strided copies cost less than a scalar kernel would).
-    col = np.empty(len(dst))
+    # strided copies cost less than a scalar kernel would).  The column is
+    # copied out first because the segments may cover only part of dst.
     for c in range(d):
+        col = np.ascontiguousarray(dst[:, c])
         _kernel.polyphase(np.ascontiguousarray(X[:, c]), 1, table.interleaved(1), table.P, segs, col)
         dst[:, c] = col
 
@@ -99,6 +104,27 @@ class ClosedPlan:
 
     def __init__(self, steps):
         self.tables = stages(steps)
+        self._one = {}
+
+    def run_one(self, X, out) -> None:
+        """One curve: the per-call work is a gather, a kernel call per stage and no allocation
+        beyond the (small) wrapped copies of the inputs of each stage."""
+        n = len(X)
+        plan = self._one.get(n)
+        if plan is None:
+            plan, m = [], n
+            for t in self.tables:
+                idx = np.arange(t.off, t.off + m + t.taps - 1) % m
+                plan.append((t, idx, np.array([[0, m, 0]], dtype=np.int64)))
+                m *= t.P
+            if len(self._one) > 64:  # the per-length cache only serves repeated sizes
+                self._one.clear()
+            self._one[n] = plan
+        last = len(plan) - 1
+        for k, (t, idx, segs) in enumerate(plan):
+            dst = out if k == last else np.empty((len(X) * t.P, X.shape[1]))
+            _run(t, X[idx], segs, dst)
+            X = dst
 
     def run(self, X, starts, ns, out, out_starts) -> None:
         d = X.shape[1]
@@ -118,7 +144,7 @@ class ClosedPlan:
             else:
                 dst_starts = _starts(ns * t.P)
                 dst = np.empty((int(ns.sum()) * t.P, d))
-            _run(t, ext, np.stack([ext_starts, ns, dst_starts], axis=1), dst)
+            _run(t, ext, _segs(ext_starts, ns, dst_starts), dst)
             X, starts, ns = dst, dst_starts, ns * t.P
 
 
@@ -163,8 +189,8 @@ class OpenPlan:
         self.k_right = len(probe) - self._f_right(W)
         if self.f_left < 0 or self.k_right < 0 or self.f_left + self.k_right > len(probe):
             raise AssertionError("end blocks overlap on the probe window")
-        self.left = np.ascontiguousarray(probe[:self.f_left])
-        self.right = np.ascontiguousarray(probe[len(probe) - self.k_right:])
+        self.left = matrix_table(probe[:self.f_left])
+        self.right = matrix_table(probe[len(probe) - self.k_right:])
         self._matrices = {}
 
     def _first_parameter(self, n: int) -> tuple:
@@ -197,14 +223,11 @@ class OpenPlan:
         return (self._q_hi(n) + 1) * self.tables[-1].P - self.shift + self.app
 
     def matrix(self, n: int):
-        """Whole-curve linear map for a short curve (``n < n_split``), or None if too big."""
-        M = self._matrices.get(n)
-        if M is None:
-            M = np.ascontiguousarray(reference.refine(np.eye(n), self.steps, self.mode))
-            if M.size > _MATRIX_MAX:
-                return None
-            self._matrices[n] = M
-        return M
+        """Whole-curve linear map of a short curve (``n < n_split``) as a table, or None if too big."""
+        if n not in self._matrices:
+            M = reference.refine(np.eye(n), self.steps, self.mode)
+            self._matrices[n] = matrix_table(M) if M.size <= _MATRIX_MAX else None
+        return self._matrices[n]
 
     def run(self, X, starts, ns, out, out_starts, counts) -> None:
         """Curves with ``ns >= n_split``: interior by the kernel, ends by the end blocks."""
@@ -217,14 +240,13 @@ class OpenPlan:
             nq = qb - qa + 1
             dst_starts = _starts(nq * t.P)
             dst = np.empty((int(nq.sum()) * t.P, d))
-            _run(t, X, np.stack([starts + (qa + t.off - a), nq, dst_starts], axis=1), dst)
+            _run(t, X, _segs(starts + (qa + t.off - a), nq, dst_starts), dst)
             X, starts, a, b = dst, dst_starts, qa * t.P, (qb + 1) * t.P - 1
         t = self.tables[-1]
         q_hi = self._q_hi(ns)
         if np.any(self.q_lo + t.off < a) or np.any(q_hi + t.off + t.taps - 1 > b):
             raise AssertionError("interior stencil outside the computed data")
-        segs = np.stack([starts + (self.q_lo + t.off - a), q_hi - self.q_lo + 1,
-                         out_starts + self.f_left], axis=1)
+        segs = _segs(starts + (self.q_lo + t.off - a), q_hi - self.q_lo + 1, out_starts + self.f_left)
         _run(t, X, segs, out)
         _apply_block(self.left, X0, starts0, out, out_starts)
         _apply_block(self.right, X0, starts0 + ns - self.window, out, out_starts + counts - self.k_right)
@@ -246,15 +268,7 @@ class OpenPlan:
         return np.concatenate(left) if left else np.zeros(0, dtype=np.int64)
 
 
-def _apply_block(M, X, win_starts, out, out_starts) -> None:
-    """``out[out_starts + k] = sum_j M[k, j] X[win_starts + j]`` for every curve, one GEMM."""
-    k, (rows, w), d = len(win_starts), M.shape, X.shape[1]
-    if rows == 0 or k == 0:
-        return
-    if k == 1:
-        s, o = int(win_starts[0]), int(out_starts[0])
-        np.matmul(M, X[s:s + w], out=out[o:o + rows])
-        return
-    win = X[win_starts[None, :] + np.arange(w)[:, None]]          # (w, k, d)
-    res = (M @ win.reshape(w, k * d)).reshape(rows, k, d)
-    out[out_starts[None, :] + np.arange(rows)[:, None]] = res
+def _apply_block(table, X, win_starts, out, out_starts) -> None:
+    """``out[out_starts + r] = sum_m M[r, m] X[win_starts + m]`` for every curve, one kernel call."""
+    if table.P and len(win_starts):
+        _run(table, X, _segs(win_starts, np.ones_like(win_starts), out_starts), out)

@@ -94,6 +94,19 @@ class Table:
         return cls(W, off, P, len(steps))
 
 
+def matrix_table(M: np.ndarray) -> Table:
+    """A dense ``(rows, cols)`` map as a one-block table: ``out[r] = sum_m M[r, m] X[m]``.
+
+    Lets the kernel apply the boundary blocks too, so a curve gives the same
+    bits whether it is refined alone or in a batch.
+    """
+    rows, cols = M.shape
+    W = np.zeros((cols, max(_PAD, -(-rows // _PAD) * _PAD)))
+    W[:, :rows] = M.T
+    W.setflags(write=False)
+    return Table(W, 0, rows, 0)
+
+
 def stages(steps) -> list:
     """Split the levels into fused stages, the last (largest output) with FUSE_MAX levels.
 

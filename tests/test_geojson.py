@@ -207,7 +207,8 @@ def test_failed_run_leaves_no_output_file(cli, tmp_path):
 
 @pytest.mark.parametrize("args, msg", [
     (["--levels", "2", "--boundary", "trim"], "with GIS options use --fixed-ends/--no-fixed-ends"),
-    ([], "give --levels N or --max-segment LENGTH"),
+    ([], "give --levels N, --max-segment LENGTH or --vertices N"),
+    (["--vertices", "0"], "vertices must be a positive integer, got 0"),
     (["--levels", "2", "--corners", "sharp"], "--corners expects an angle in degrees or a list of vertex indices"),
     (["--levels", "2", "--corners", "1,b"], "--corners: vertex indices must be integers"),
     (["--max-segment", "0"], "max_segment must be a positive length"),

@@ -273,3 +273,13 @@ def test_bad_geometry_arguments():
         smooth([(0, 0), (1, 1)])
     with pytest.raises(GeometryError, match="a ring needs at least 3 distinct vertices, got 2"):
         smooth(LinearRing([(0, 0), (1, 1), (1, 1), (0, 0)]))
+
+
+def test_vertices_target_by_hand():
+    # primal DLG on a 2-point line: 2, 3, 5, 9, 17, 33 vertices; at least 20 first at 5 levels
+    out = smooth(LineString([(0, 0), (10, 0)]), "dlg", vertices=20)
+    assert len(out.coords) == 33
+    both = smooth(LineString([(0, 0), (10, 0)]), "dlg", vertices=4, max_segment=0.4)
+    assert len(both.coords) == 33  # 0.4 needs 10/2^L <= 0.4: L = 5 as well
+    with pytest.raises(ParameterError, match="vertices must be a positive integer, got 2.5"):
+        smooth(LineString([(0, 0), (10, 0)]), vertices=2.5)

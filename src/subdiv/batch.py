@@ -278,7 +278,7 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
         Seconds to wait for one chunk before giving up (a stuck cluster
         must not hang the run).
     **options
-        ``fixed_ends``, ``corners``, ``preserve_area``, ``max_segment`` and
+        ``fixed_ends``, ``corners``, ``preserve_area``, ``max_segment``, ``vertices`` and
         ``params`` (scheme parameters), as for :func:`subdiv.gis.smooth`.
 
     Returns
@@ -318,10 +318,10 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise ParameterError(f"{name} must be a positive integer, got {v!r}")
     params = dict(options.pop("params", None) or {})
-    unknown = sorted(set(options) - {"fixed_ends", "corners", "preserve_area", "max_segment"})
+    unknown = sorted(set(options) - {"fixed_ends", "corners", "preserve_area", "max_segment", "vertices"})
     if unknown:
         raise ParameterError(f"unknown batch option {unknown[0]!r} (options: fixed_ends, corners, "
-                             f"preserve_area, max_segment, params)")
+                             f"preserve_area, max_segment, vertices, params)")
     resolve_scheme(scheme, params)  # a bad scheme fails here, before any cluster starts
     options["levels"] = levels
     scheme_name = scheme if isinstance(scheme, str) else scheme.name

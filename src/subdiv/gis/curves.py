@@ -27,7 +27,7 @@ from .corners import corner_indices
 from .errors import GeometryError
 
 MAX_AUTO_LEVELS = 16
-"""Most levels :func:`smooth_coords` tries when choosing them from ``max_segment``."""
+"""Most levels :func:`smooth_coords` tries when choosing them from ``max_segment`` or ``vertices``."""
 
 
 def resolve_scheme(scheme, params) -> Scheme:
@@ -145,7 +145,7 @@ def restore_area(R, target: float, fixed=()):
 
 
 def smooth_coords(coords, scheme="tan4", levels: int = 4, closed: bool = False, fixed_ends: bool = True,
-                  corners=None, preserve_area: bool = False, max_segment=None, **params):
+                  corners=None, preserve_area: bool = False, max_segment=None, vertices=None, **params):
     """Smooth one line or ring with a subdivision scheme.
 
     Parameters
@@ -156,7 +156,7 @@ def smooth_coords(coords, scheme="tan4", levels: int = 4, closed: bool = False, 
     scheme : str or Scheme
         Registry name (``"tan4"``, ``"dlg"``, ``"bspline"`` ...) or a scheme.
     levels : int
-        Subdivision steps; ignored when ``max_segment`` is given.
+        Subdivision steps; ignored when ``max_segment`` or ``vertices`` is given.
     closed : bool
         Ring (periodic) or open line.
     fixed_ends : bool
@@ -169,6 +169,9 @@ def smooth_coords(coords, scheme="tan4", levels: int = 4, closed: bool = False, 
     max_segment : float, optional
         Choose the fewest levels (at most :data:`MAX_AUTO_LEVELS`) for which
         no segment is longer than this (xy length).
+    vertices : int, optional
+        Choose the fewest levels giving at least this many vertices (with
+        ``max_segment`` too: the fewest meeting both).
     **params
         Scheme parameters.
 
@@ -201,23 +204,28 @@ def smooth_coords(coords, scheme="tan4", levels: int = 4, closed: bool = False, 
         cidx = [c for c in cidx if 0 < c < len(P) - 1]
         if cidx and not fixed_ends:
             raise ParameterError("corners split a line into pieces with fixed ends; they need fixed_ends=True")
-    if max_segment is None:
+    if max_segment is None and vertices is None:
         R, fixed = _smooth_at(s, P, closed, fixed_ends, cidx, levels)
     else:
-        R, fixed = _auto_levels(s, P, closed, fixed_ends, cidx, max_segment)
+        R, fixed = _auto_levels(s, P, closed, fixed_ends, cidx, max_segment, vertices)
     if preserve_area and closed:
         R = restore_area(R, signed_area(P), fixed)
     return R
 
 
-def _auto_levels(s, P, closed, fixed_ends, cidx, max_segment):
-    if isinstance(max_segment, bool) or not isinstance(max_segment, numbers.Real) \
-            or not math.isfinite(max_segment) or max_segment <= 0:
+def _auto_levels(s, P, closed, fixed_ends, cidx, max_segment, vertices):
+    if max_segment is not None and (isinstance(max_segment, bool) or not isinstance(max_segment, numbers.Real)
+                                    or not math.isfinite(max_segment) or max_segment <= 0):
         raise ParameterError(f"max_segment must be a positive length, got {max_segment!r}")
+    if vertices is not None and (isinstance(vertices, bool) or not isinstance(vertices, numbers.Integral)
+                                 or vertices < 1):
+        raise ParameterError(f"vertices must be a positive integer, got {vertices!r}")
     for levels in range(MAX_AUTO_LEVELS + 1):
         R, fixed = _smooth_at(s, P, closed, fixed_ends, cidx, levels)
         longest = max_segment_length(R, closed)
-        if longest <= max_segment:
+        if (max_segment is None or longest <= max_segment) and (vertices is None or len(R) >= vertices):
             return R, fixed
-    raise ParameterError(f"max_segment={max_segment:g} not reached in {MAX_AUTO_LEVELS} levels "
-                         f"(longest segment still {longest:g}); choose a larger length")
+    if max_segment is not None and longest > max_segment:
+        raise ParameterError(f"max_segment={max_segment:g} not reached in {MAX_AUTO_LEVELS} levels "
+                             f"(longest segment still {longest:g}); choose a larger length")
+    raise ParameterError(f"vertices={vertices} not reached in {MAX_AUTO_LEVELS} levels ({len(R)} vertices)")

@@ -52,7 +52,7 @@ def _smooth_geom(g, opts):
 
 
 def smooth(geometry, scheme="tan4", levels: int = 4, fixed_ends: bool = True, corners=None,
-           preserve_area: bool = False, max_segment=None, **params):
+           preserve_area: bool = False, max_segment=None, vertices=None, **params):
     """Smooth a shapely geometry with a subdivision scheme, keeping its type.
 
     Parameters
@@ -78,6 +78,9 @@ def smooth(geometry, scheme="tan4", levels: int = 4, fixed_ends: bool = True, co
         (approximating schemes shrink convex shapes).
     max_segment : float, optional
         Choose the levels per part: the fewest for which no segment is longer.
+    vertices : int, optional
+        Choose the levels per line or ring: the fewest giving at least this
+        many vertices.
     **params
         Scheme parameters, e.g. ``w=1/16`` for ``dlg``.
 
@@ -111,7 +114,7 @@ def smooth(geometry, scheme="tan4", levels: int = 4, fixed_ends: bool = True, co
     if not isinstance(geometry, BaseGeometry):
         raise GeometryError(f"expected a shapely geometry, got {type(geometry).__name__}")
     opts = dict(scheme=resolve_scheme(scheme, params), levels=levels, fixed_ends=fixed_ends,
-                corners=corners, preserve_area=preserve_area, max_segment=max_segment)
+                corners=corners, preserve_area=preserve_area, max_segment=max_segment, vertices=vertices)
     check_input(geometry)
     if geometry.geom_type == "GeometryCollection":
         for part in geometry.geoms:

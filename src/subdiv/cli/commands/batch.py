@@ -27,6 +27,8 @@ def register(sub):
     p.add_argument("--preserve-area", action="store_true", help="offset rings to keep their area")
     p.add_argument("--max-segment", type=float, default=None, metavar="LENGTH",
                    help="choose levels from a target segment length")
+    p.add_argument("--vertices", type=int, default=None, metavar="N",
+                   help="choose levels giving at least N vertices per line or ring")
     p.add_argument("--timeout", type=float, default=600, help="seconds to wait for one chunk (default 600)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -43,15 +45,15 @@ def run(args):
         raise ParameterError("batch takes a registered scheme (--scheme NAME), not --mask")
     if args.name is None:
         raise ParameterError("no scheme given (--scheme NAME)")
-    if args.levels is None and args.max_segment is None:
-        raise ParameterError("give --levels N or --max-segment LENGTH")
+    if args.levels is None and args.max_segment is None and args.vertices is None:
+        raise ParameterError("give --levels N, --max-segment LENGTH or --vertices N")
     with Progress(1, "batch", enabled=False if args.quiet else None) as bar:
         report = smooth_batch(args.input, args.output, args.name, args.levels if args.levels is not None else 0,
                               scheduler=args.scheduler, chunk_size=args.chunk_size,
                               max_in_flight=args.max_in_flight, keep_failed=args.keep_failed, progress=bar,
                               timeout=args.timeout, params=parse_params(args.param), fixed_ends=args.fixed_ends,
                               corners=parse_corners(args.corners), preserve_area=args.preserve_area,
-                              max_segment=args.max_segment)
+                              max_segment=args.max_segment, vertices=args.vertices)
     for index, message in report.failed:
         print(f"subdiv: feature {index}: {message}", file=sys.stderr)
     if report.failed:

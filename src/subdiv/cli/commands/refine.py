@@ -33,6 +33,8 @@ def register(sub):
     g.add_argument("--preserve-area", action="store_true", help="offset closed curves to keep their area")
     g.add_argument("--max-segment", type=float, default=None, metavar="LENGTH",
                    help="choose the levels per curve: the fewest giving segments no longer than LENGTH")
+    g.add_argument("--vertices", type=int, default=None, metavar="N",
+                   help="choose the levels per curve: the fewest giving at least N vertices")
     g.add_argument("--coverage", action="store_true",
                    help="GeoJSON polygons form a coverage: smooth shared boundaries once (needs shapely)")
     p.add_argument("--svg-control", action="store_true", help="SVG output: also draw the control polygons")
@@ -59,15 +61,15 @@ def parse_corners(text):
 
 def _gis_requested(args) -> bool:
     return (args.fixed_ends is not None or args.corners is not None or args.preserve_area
-            or args.max_segment is not None or args.coverage)
+            or args.max_segment is not None or args.vertices is not None or args.coverage)
 
 
 def run(args):
     from ...io import read_document, write_document
     from ...io.geojson import GeoJSONSource
 
-    if args.levels is None and args.max_segment is None:
-        raise ParameterError("give --levels N or --max-segment LENGTH")
+    if args.levels is None and args.max_segment is None and args.vertices is None:
+        raise ParameterError("give --levels N, --max-segment LENGTH or --vertices N")
     s = scheme_from_args(args)
     doc = read_document(args.input, args.format)
     geo = isinstance(doc.source, GeoJSONSource)
@@ -112,7 +114,7 @@ def _smooth_curves(args, s, doc):
             try:
                 refined.append(smooth_coords(pts, s, args.levels if args.levels is not None else 0, closed=closed,
                                              fixed_ends=fixed, corners=corners, preserve_area=args.preserve_area,
-                                             max_segment=args.max_segment))
+                                             max_segment=args.max_segment, vertices=args.vertices))
             except SubdivError as exc:
                 raise type(exc)(f"{_where(doc, k)}: {exc}") from exc
             bar.advance()
@@ -137,6 +139,8 @@ def _coverage(args, s, doc):
 
     if not isinstance(doc.source, GeoJSONSource):
         raise ParameterError("--coverage needs GeoJSON polygons as input")
+    if args.vertices is not None:
+        raise ParameterError("--coverage chooses levels per arc from --max-segment; --vertices does not apply")
     if args.corners is not None and "," in args.corners:
         raise ParameterError("--coverage takes --corners as an angle, not vertex indices")
     sg = _shapely()

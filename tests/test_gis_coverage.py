@@ -99,6 +99,8 @@ def test_holes_and_multipolygons_in_a_coverage():
     out = smooth_coverage([outer, inner, far], "tan4", levels=3)
     assert out[2].geom_type == "MultiPolygon"
     assert out[0].interiors[0].equals(out[1].exterior)  # the hole is the island's boundary
+    hole, island = (set(map(tuple, np.asarray(r.coords))) for r in (out[0].interiors[0], out[1].exterior))
+    assert hole == island  # bit for bit, though shapely runs holes and shells in opposite directions
     assert (out[0].area + out[1].area) == pytest.approx(union_all(out[:2]).area, abs=1e-9)
 
 

@@ -6,7 +6,8 @@ which opens gaps and slivers.  Instead the rings are cut into *arcs* at the
 neighbours, i.e. where three or more polygons meet or a boundary leaves a
 shared edge, plus kept corners); each distinct arc is smoothed once as an open
 curve with fixed ends and every ring is reassembled from its arcs.  A ring
-without nodes (an island, a free hole) is smoothed as a closed ring.
+without nodes (an island, a free hole) is smoothed as a closed ring, once for
+the hole and the island that fills it.
 
 Shared boundaries must share their vertices exactly (``shapely.set_precision``
 or ``shapely.node`` prepare data that does not).
@@ -122,11 +123,24 @@ def smooth_coverage(polygons, scheme="tan4", levels: int = 4, corners=None, max_
         out = arcs[canon]
         return out if canon == keys else out[::-1]
 
+    def ring_points(keys):
+        # A hole and the island filling it are the same ring, possibly started elsewhere and run
+        # the other way: smooth one canonical copy so both get bit-identical coordinates.
+        i0 = keys.index(min(keys))
+        fwd = tuple(keys[i0:] + keys[:i0])
+        bwd = (fwd[0],) + fwd[:0:-1]
+        canon = min(fwd, bwd)
+        if canon not in rings_done:
+            rings_done[canon] = smooth_coords(np.array(canon), s, levels, closed=True, max_segment=max_segment)
+        out = rings_done[canon]
+        return out if canon == fwd else out[::-1]
+
+    rings_done: dict = {}
     done = defaultdict(dict)
     for k, j, m, keys in rings:
         at = [i for i, v in enumerate(keys) if v in nodes]
         if not at:
-            R = smooth_coords(np.array(keys), s, levels, closed=True, max_segment=max_segment)
+            R = ring_points(keys)
         else:
             rolled = keys[at[0]:] + keys[:at[0]] + [keys[at[0]]]
             cuts = [i - at[0] for i in at] + [len(keys)]

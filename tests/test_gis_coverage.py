@@ -93,8 +93,12 @@ def test_island_without_nodes_is_a_closed_ring_and_order_is_kept():
 
 
 def test_holes_and_multipolygons_in_a_coverage():
-    outer = Polygon([(0, 0), (4, 0), (4, 4), (0, 4)], [[(1, 1), (3, 1), (3, 3), (1, 3)]])
-    inner = box(1, 1, 3, 3)
+    rng = np.random.default_rng(1)
+    t = np.linspace(0, 2 * np.pi, 9, endpoint=False)
+    r = 1 + 0.3 * rng.random(9)
+    ring = np.column_stack([r * np.cos(t) + 2.1234567, r * np.sin(t) + 2.7654321])
+    outer = Polygon([(0, 0), (5, 0), (5, 5), (0, 5)], [ring])
+    inner = Polygon(np.roll(ring, -3, axis=0)[::-1])  # same ring, other start, other direction
     far = box(10, 10, 11, 11).union(box(12, 10, 13, 11))
     out = smooth_coverage([outer, inner, far], "tan4", levels=3)
     assert out[2].geom_type == "MultiPolygon"

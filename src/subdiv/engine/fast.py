@@ -171,7 +171,6 @@ class OpenPlan:
         # stage to whole phase blocks and intermediate stages to whole taps.
         self.margin = M = math.ceil(R) + 2
         self.window = W = 2 * M + 2
-        self.n_split = 2 * W
         t0, self.app = self._first_parameter(W)
         c2 = sum(st.centre2 << (L - 1 - k) for k, st in enumerate(steps))  # 2 x centre of product mask
         # final index f of product-mask output i: Q[f - app] sits at t0 + (f - app)/2^L
@@ -189,6 +188,13 @@ class OpenPlan:
         self.k_right = len(probe) - self._f_right(W)
         if self.f_left < 0 or self.k_right < 0 or self.f_left + self.k_right > len(probe):
             raise AssertionError("end blocks overlap on the probe window")
+        # Shortest curve with an interior split: the windows must fit (then each
+        # end block is out of reach of the other end, see docs/performance.md)
+        # and the interior run must not be negative.
+        n = W
+        while self._q_hi(n) < self.q_lo - 1:
+            n += 1
+        self.n_split = n
         self.left = matrix_table(probe[:self.f_left])
         self.right = matrix_table(probe[len(probe) - self.k_right:])
         self._matrices = {}

@@ -76,7 +76,13 @@ def controls_for(scheme_name: str, params: list) -> list:
 
 
 def describe_schemes() -> list:
-    """``subdiv.schemes()`` with a ``controls`` list added to each entry."""
+    """``subdiv.schemes()`` with a ``controls`` list added to each entry.
+
+    Examples
+    --------
+    >>> [c["control"] for c in next(s for s in describe_schemes() if s["name"] == "tan")["controls"]]
+    ['slider', 'slider']
+    """
     from .. import schemes
 
     items = []

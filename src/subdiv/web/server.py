@@ -267,7 +267,15 @@ def _url_host(host: str) -> str:
 
 
 def start_in_thread(host: str = DEFAULT_HOST, port: int = 0):
-    """Start a server in a daemon thread; returns ``(server, url)``.  For tests and notebooks."""
+    """Start a server in a daemon thread; returns ``(server, url)``.  For tests and notebooks.
+
+    Examples
+    --------
+    >>> srv, url = start_in_thread()
+    >>> url.startswith("http://127.0.0.1:")
+    True
+    >>> srv.shutdown(); srv.server_close()
+    """
     srv = make_server(host, port)
     threading.Thread(target=srv.serve_forever, name="subdiv-playground", daemon=True).start()
     return srv, f"http://{_url_host(srv.server_address[0])}:{srv.server_address[1]}/"

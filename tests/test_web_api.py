@@ -243,6 +243,24 @@ def test_content_length_is_required_and_checked(live):
         assert (res.status, out["error"]) == (status, message)
 
 
+def test_stalled_or_truncated_body(live, monkeypatch):
+    import socket
+
+    monkeypatch.setattr(server.Handler, "timeout", 0.5)
+    host, port = live.server_address[:2]
+    head = b"POST /api/refine HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: 10\r\n\r\n{}"
+    with socket.create_connection((host, port), timeout=30) as sock:
+        sock.sendall(head)  # promises 10 bytes, sends 2, then waits
+        reply = sock.makefile("rb").read()
+    assert reply.startswith(b"HTTP/1.1 408 ")
+    assert b'"error":"request body not received within 0.5 s"' in reply
+    with socket.create_connection((host, port), timeout=30) as sock:
+        sock.sendall(head)
+        sock.shutdown(socket.SHUT_WR)  # the client gives up: the body ends early
+        reply = sock.makefile("rb").read()
+    assert reply.startswith(b"HTTP/1.1 400 ") and b"request body ended after 2 of 10 bytes" in reply
+
+
 def test_unknown_paths_and_wrong_methods(live):
     assert request(live, "GET", "/nope")[2]["error"] == "no such page or API endpoint: /nope"
     assert request(live, "GET", "/../etc/passwd")[0] == 404

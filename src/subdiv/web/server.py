@@ -71,6 +71,7 @@ class Handler(BaseHTTPRequestHandler):
 
     server_version = "subdiv-playground"
     protocol_version = "HTTP/1.1"
+    timeout = 30  # seconds of socket silence before a stalled client's thread is released
 
     # -- responses -------------------------------------------------------------
     def _send(self, status: HTTPStatus, body: bytes, ctype: str, headers=()) -> None:
@@ -123,7 +124,14 @@ class Handler(BaseHTTPRequestHandler):
             raise HTTPError(HTTPStatus.REQUEST_ENTITY_TOO_LARGE,
                             f"request body of {n} bytes is over the limit of {MAX_BODY_BYTES} bytes")
         ctype = self.headers.get("Content-Type", "").split(";")[0].strip().lower()
-        body = self.rfile.read(n)
+        try:
+            body = self.rfile.read(n)
+        except TimeoutError:
+            self.close_connection = True
+            raise HTTPError(HTTPStatus.REQUEST_TIMEOUT, f"request body not received within {self.timeout} s") from None
+        if len(body) < n:
+            self.close_connection = True
+            raise HTTPError(HTTPStatus.BAD_REQUEST, f"request body ended after {len(body)} of {n} bytes")
         if ctype != "application/json":
             raise HTTPError(HTTPStatus.UNSUPPORTED_MEDIA_TYPE,
                             f"Content-Type must be application/json, got {ctype or 'none'!r}")

@@ -156,7 +156,7 @@ class Laurent:
         return m
 
     def subsequence_sums(self, period: int, absolute: bool = False) -> list:
-        """``[sum_{i = r mod period} c_i]`` for r = 0..period-1 (of |c_i| if ``absolute``)."""
+        """``[sum_{i = r mod period} c_i]`` for r = 0..period-1 (of ``|c_i|`` if ``absolute``)."""
         sums = [Fraction(0)] * period
         for i, c in self.items():
             sums[i % period] += abs(c) if absolute else c

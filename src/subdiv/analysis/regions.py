@@ -3,7 +3,7 @@
 The masks of Tan-Wang-Shi (u, v) and DLG (w) are affine in their parameters,
 so every divided-difference symbol is too (division by ``1+z`` is linear),
 and the L = 1 norm ``||S_{n+1}/2|| = max(sum_even |l_i|, sum_odd |l_i|)/2``
-is a maximum of sums of |affine| pieces.  Hence:
+is a maximum of sums of ``|affine|`` pieces.  Hence:
 
 * ``(1+z)^{n+1} | a`` is a set of affine equations (the remainders ``a^{(j)}(-1) = 0``);
   for Tan's scheme C^3 and above need ``u + v = 1``: the region lives on a line;
@@ -140,7 +140,7 @@ def _parity_pieces(b: Laurent, var_syms):
 
 
 def _interval_sum_abs_lt(pieces, bound=2):
-    """Open interval {t : sum_i |c_i + d_i t| < bound}, exact; (lo, hi) with None for infinity, or 'empty'."""
+    """Open interval ``{t : sum_i |c_i + d_i t| < bound}``, exact; ``(lo, hi)`` (None: unbounded) or "empty"."""
     def f(t):
         return sum(abs(c + d * t) for c, d in pieces)
 

@@ -80,7 +80,7 @@ def step_norms(b: Laurent, max_L: int):
 
 
 def step_norm(b: Laurent, L: int) -> Fraction:
-    """``||S_b^L||_inf``: max over residues mod ``2^L`` of the L-step mask's |sums|.
+    """``||S_b^L||_inf``: max over residues mod ``2^L`` of the L-step mask's absolute sums.
 
     Examples
     --------

@@ -249,7 +249,15 @@ def start_phase(sides: int, levels: int) -> float:
 
 
 def conic_scheme(sides: int, harmonic: int = 1):
-    """The Siddiqi-Younis scheme with the ``alpha`` of :func:`circle_alpha`."""
+    """The Siddiqi-Younis scheme with the ``alpha`` of :func:`circle_alpha`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Q = conic_scheme(8).refine(regular_polygon(8), 5)
+    >>> float(np.ptp(np.hypot(*Q.T))) < 1e-14
+    True
+    """
     from .registry import scheme
 
     return scheme("siddiqi-younis", alpha=circle_alpha(sides, harmonic))

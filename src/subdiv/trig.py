@@ -228,6 +228,11 @@ def weights(alpha, level: int = 0, normalize: bool = True) -> tuple:
     check on ``alpha`` here; the scheme (:mod:`subdiv.catalog.siddiqi_younis`)
     validates it.
 
+    References
+    ----------
+    S. S. Siddiqi, M. Younis, "A five-point C^4 non-stationary subdivision
+    scheme", eq. (3.1) (seed 001).
+
     Examples
     --------
     Level 0 for alpha = 0 are the Siddiqi-Ahmad weights:

@@ -88,7 +88,23 @@ def level_mask(alpha: float, level: int, normalize: bool = True) -> Mask:
 
 
 def siddiqi_younis(alpha=math.pi / 6, normalize: bool = True):
-    """Level -> mask function of the scheme (a Mask when ``alpha == 0``)."""
+    """Level -> mask function of the scheme (a Mask when ``alpha == 0``).
+
+    Use it through the registry: ``subdiv.scheme("siddiqi-younis", alpha=...)``.
+
+    References
+    ----------
+    S. S. Siddiqi, M. Younis, eq. (3.1)-(3.2) of seed 001; SPEC section 3.
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> s = subdiv.scheme("siddiqi-younis", alpha="pi/6")
+    >>> s.stationary, round(sum(s.mask(0).even_rule.coeffs), 15)
+    (False, 1.0)
+    >>> subdiv.scheme("siddiqi-younis", alpha=0).mask() == subdiv.scheme("siddiqi-ahmad").mask()
+    True
+    """
     a = check_alpha(alpha, normalize)
     if a == 0:
         # h = 0 at every level: the Siddiqi-Ahmad limit, kept exact.

@@ -337,6 +337,26 @@ def test_analysis_unavailable_and_errors_are_shown(page):
     page.select_option("#scheme", "dlg")
     wait_data(page, "state", "error", "#analysis")
     assert page.locator("#analysis-summary").inner_text() == "parameter 'w' is bad"
+    assert page.locator("#proof li").count() == 0  # nothing left over from the previous scheme
+
+
+def test_custom_mask_typed_in_the_page(page):
+    page.select_option("#scheme", "custom")
+    wait_data(page, "state", "error", "#analysis")  # no mask yet: the library says what is missing
+    assert "custom scheme needs exactly one of" in page.locator("#analysis-summary").inner_text()
+    set_range(page, "#levels", 1)
+    page.fill("#param-mask", "1/4, 3/4, 3/4, 1/4 @ -1")  # Chaikin's mask
+    page.dispatch_event("#param-mask", "change")
+    wait_data(page, "state", "ok", "#analysis")
+    wait_data(page, "curveCount", 12)
+    settle(page)
+    # Quadratic B-spline: C^1, support [-3/2, 3/2] about its centre (Chaikin 1974; de Boor).
+    assert page.locator("#analysis dd[data-key=continuity]").inner_text() == "C^1"
+    assert page.locator("#analysis dd[data-key=support]").inner_text() == "[-3/2, 3/2]"
+    ctrl = state(page)["points"]
+    first = curve(page)["points"][:2]  # q_0 = (p_5 + 3 p_0)/4, q_1 = (3 p_0 + p_1)/4
+    assert first[0] == pytest.approx([(a + 3 * b) / 4 for a, b in zip(ctrl[-1], ctrl[0])])
+    assert first[1] == pytest.approx([(3 * b + c) / 4 for b, c in zip(ctrl[0], ctrl[1])])
 
 
 def test_trigonometric_scheme_from_a_link_draws_an_exact_ellipse(page, url):

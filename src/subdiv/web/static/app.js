@@ -202,6 +202,7 @@ async function runAnalysis() {
     if (seq !== analyzeSeq) return;
     renderMessage($("analysis-summary"), e.message, "error");
     $("shape").replaceChildren();
+    $("proof").replaceChildren();
     $("analysis-raw").textContent = "";
     panel.dataset.state = "error";
   }
@@ -250,7 +251,7 @@ function renderAnalysis(r) {
   } else {
     row("proven smoothness", continuityText(a), "continuity");
     for (const [label, key] of SUMMARY) if (key in a) row(label, fmt(a[key]), key);
-    if (a.holder) {
+    if (a.holder && (typeof a.holder.lower === "number" || typeof a.holder.upper === "number")) {
       const num = x => typeof x === "number" ? x.toFixed(4) : fmt(x);
       const h = a.holder, range = h.lower === h.upper ? num(h.lower) : `${num(h.lower)} … ${num(h.upper)}`;
       row("Hölder exponent", `${range} (${h.arithmetic} estimate)`, "holder");
@@ -368,6 +369,7 @@ function buildParams() {
         });
         row.append(slider, text);
       } else {
+        text.className = "wide";
         text.addEventListener("change", () => { state.params[c.name] = text.value.trim(); changed(); });
         row.append(text);
       }

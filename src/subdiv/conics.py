@@ -263,16 +263,19 @@ def conic_scheme(sides: int, harmonic: int = 1):
     return scheme("siddiqi-younis", alpha=circle_alpha(sides, harmonic))
 
 
-def reproduction_errors(sides: int = 6, levels: int = 12, harmonic: int = 1, center=(0.0, 0.0)) -> list:
-    """How exactly the scheme refines a regular polygon to its circle, level by level.
+def reproduction_errors(sides: int = 6, levels: int = 12, harmonic: int = 1, center=(0.0, 0.0),
+                        semi_axes=(1.0, 1.0), rotation: float = 0.0) -> list:
+    """How exactly the scheme refines a regular polygon to its conic, level by level.
 
-    The polygon is designed (:func:`circle_polygon`) so that its limit is the
-    unit circle about ``center``.
+    The polygon is designed (:func:`ellipse_polygon`) so that its limit is
+    the ellipse with these semi-axes, rotation and centre (default: the unit
+    circle).  Distances are measured after undoing the affine map, i.e. in
+    units of the unit circle.
 
     Returns
     -------
     list of dict, one per level 1..levels, with
-        ``spread``: max - min distance of the points to the centre;
+        ``spread``: max - min distance of the (unmapped) points to the centre;
         ``off_level_circle``: max distance to the circle of radius
         ``radius_factor(levels=k) / radius_factor()`` predicted in closed form;
         ``centre_drift``: distance of the points' mean from the centre;
@@ -281,22 +284,26 @@ def reproduction_errors(sides: int = 6, levels: int = 12, harmonic: int = 1, cen
 
     Examples
     --------
-    >>> rows = reproduction_errors(6, 3)
+    >>> rows = reproduction_errors(6, 3, semi_axes=(2.0, 0.5), rotation=0.3)
     >>> all(r["spread"] < 1e-14 for r in rows)
     True
     """
     c = _point(center, "center")
-    P = circle_polygon(sides, 1.0, c, None, harmonic)
+    P = ellipse_polygon(sides, semi_axes, c, rotation, None, harmonic)
+    a, b = (float(x) for x in semi_axes)
+    cr, sr = math.cos(float(rotation)), math.sin(float(rotation))
+    unmap = np.array([[cr / a, sr / a], [-sr / b, cr / b]])  # diag(1/a, 1/b) Rot(-rotation)
     s = conic_scheme(sides, harmonic)
     rows = []
     Q = P
     limit = radius_factor(sides, harmonic)
     for k in range(1, int(levels) + 1):
         Q = s.refine(Q, 1, first_level=k - 1)
-        d = np.hypot(*(Q - c).T)
+        U = (Q - c) @ unmap.T
+        d = np.hypot(*U.T)
         predicted = radius_factor(sides, harmonic, k) / limit
         rows.append({"level": k, "points": len(Q), "spread": float(d.max() - d.min()),
                      "off_level_circle": float(np.abs(d - predicted).max()),
-                     "centre_drift": float(np.hypot(*(Q.mean(axis=0) - c))),
+                     "centre_drift": float(np.hypot(*U.mean(axis=0))),
                      "to_limit": abs(predicted - 1.0)})
     return rows

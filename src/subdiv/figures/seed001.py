@@ -30,6 +30,7 @@ import numpy as np
 from .common import new_figure, save_figure
 
 __all__ = ["PAPER_TABLE1", "FIGURE2_POLYGON", "FIGURE2_ALPHAS", "table1", "table1_markdown",
+           "reproduction_markdown",
            "figure1", "figure2", "all_figures"]
 
 PAPER_TABLE1 = (
@@ -113,6 +114,27 @@ def table1_markdown(rows=None) -> str:
         lines.append(f"| {r['x']:.1f} | {r['exact']:.6f} | {r['paper_circle']:.4f} | {r['paper_scheme']:.4f} | "
                      f"{r['paper_error']:.1e} | {r['paper_error_vs_exact']:.1e} | {r['computed']:.15f} | "
                      f"{r['computed_error']:.1e} | {r['after3']:.6f} | {r['after3_error']:.1e} |")
+    return "\n".join(lines)
+
+
+def reproduction_markdown(sides: int = SIDES, levels: int = 12, semi_axes=(1.0, 1.0), rotation: float = 0.0) -> str:
+    """Reproduction errors of a circle (or ellipse) after 1..levels steps, as Markdown.
+
+    See :func:`subdiv.conics.reproduction_errors`.
+
+    Examples
+    --------
+    >>> print(reproduction_markdown(6, 2).splitlines()[2][:10])
+    | 1 | 12 |
+    """
+    from ..conics import reproduction_errors
+
+    rows = reproduction_errors(sides, levels, semi_axes=semi_axes, rotation=rotation)
+    lines = ["| level | points | radius spread | off predicted circle | centre drift | distance to limit |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['level']} | {r['points']} | {r['spread']:.1e} | {r['off_level_circle']:.1e} | "
+                     f"{r['centre_drift']:.1e} | {r['to_limit']:.1e} |")
     return "\n".join(lines)
 
 

@@ -217,11 +217,8 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
     elif fast.backend() != "compiled":
         fast.warn_fallback()
         dst[...] = reference.refine(P, setting.steps, mode)
-    elif mode == "closed":
-        setting.plan(mode).run_one(P, dst)
     else:
-        _refine_packed(setting, mode, P, np.zeros(1, np.int64), np.array([n], np.int64), dst,
-                       np.zeros(1, np.int64), np.array([count], np.int64))
+        setting.plan(mode).run_one(P, dst)
     if out is not None:
         return out
     return dst.reshape(-1) if flat else dst
@@ -233,15 +230,9 @@ def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> Non
     if mode == "closed":
         plan.run(X, starts, ns, out, out_starts)
         return
-    long = ns >= plan.n_split
-    if long.all():
-        plan.run(X, starts, ns, out, out_starts, counts)
-        return
-    if long.any():
-        plan.run(X, starts[long], ns[long], out, out_starts[long], counts[long])
-    short = np.flatnonzero(~long)
-    rest = plan.run_short(X, starts[short], ns[short], out, out_starts[short])
-    for k in short[rest]:  # many levels on a short curve: its matrix would be too big
+    recipe = plan.recipe(starts, ns, out_starts, counts)
+    plan.execute(recipe, X, out)
+    for k in recipe[3]:  # many levels on a very short curve: its dense block would be too big
         s, o = int(starts[k]), int(out_starts[k])
         out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
 

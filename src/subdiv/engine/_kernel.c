@@ -149,6 +149,88 @@ static int get_buffer(PyObject *obj, Py_buffer *view, int writable, int integer,
     return 0;
 }
 
+/* One segment: out rows [0, nq*P) from input rows [0, nq + T - 1). */
+static void apply_segment(const double *xs, Py_ssize_t d, const double *W, Py_ssize_t T,
+                          Py_ssize_t P, Py_ssize_t S, Py_ssize_t nq, double *os, int stream)
+{
+#ifdef HAVE_V4D
+    if (d <= 4 && nq > 0) {
+        /* Non-temporal stores need 16-byte aligned rows (every block start
+         * is, if the segment's is, except a partial last block: memcpy). */
+        int st = stream && ((uintptr_t)os) % 16 == 0;
+        Py_ssize_t rows = nq + T - 1;
+        double buf[4 * 3 * 64];
+        double *pat = rows <= 64 ? buf : (double *)malloc(sizeof(double) * 4 * NPAT(d) * rows);
+        if (pat != NULL) {
+            expand(xs, d, rows, pat);
+            switch (d) {
+            case 1: segment_d1(pat, W, T, P, S, nq, os, st); break;
+            case 2: segment_d2(pat, W, T, P, S, nq, os, st); break;
+            case 3: segment_d3(pat, W, T, P, S, nq, os, st); break;
+            default: segment_d4(pat, W, T, P, S, nq, os, st); break;
+            }
+            if (pat != buf) free(pat);
+            return;
+        }
+    }
+#endif
+    segment_scalar(xs, d, W, T, P, S, nq, os);
+}
+
+typedef struct {
+    const double *buf;
+    Py_ssize_t rows, T, S, P; /* sources: rows; tables: taps, row stride, phases */
+} Operand;
+
+/* Check every segment against its operands, then run them all without the GIL.
+ * segs rows are (table, source, xb, nq, orow); width 3 means table = source = 0. */
+static int run_segments(const Operand *tab, Py_ssize_t ntab, const Operand *src, Py_ssize_t nsrc,
+                        Py_ssize_t d, const int64_t *SG, Py_ssize_t k, int width,
+                        double *out, Py_ssize_t rows_o, int streaming)
+{
+    for (Py_ssize_t s = 0; s < k; s++) {
+        const int64_t *g = SG + s * width;
+        int64_t ti = width == 5 ? g[0] : 0, si = width == 5 ? g[1] : 0;
+        int64_t xb = g[width - 3], nq = g[width - 2], orow = g[width - 1];
+        if (ti < 0 || ti >= ntab || si < 0 || si >= nsrc) {
+            PyErr_Format(PyExc_IndexError, "polyphase: segment %zd names a missing table or source", s);
+            return -1;
+        }
+        if (nq < 0 || xb < 0 || orow < 0 ||
+            (nq > 0 && (xb + nq - 1 + tab[ti].T > src[si].rows || orow + nq * tab[ti].P > rows_o))) {
+            PyErr_Format(PyExc_IndexError, "polyphase: segment %zd out of bounds", s);
+            return -1;
+        }
+    }
+    int stream = streaming && rows_o * d * 8 > STREAM_BYTES;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t s = 0; s < k; s++) {
+        const int64_t *g = SG + s * width;
+        int64_t ti = width == 5 ? g[0] : 0, si = width == 5 ? g[1] : 0;
+        int64_t xb = g[width - 3], nq = g[width - 2], orow = g[width - 1];
+        const Operand *t = tab + ti;
+        apply_segment(src[si].buf + xb * d, d, t->buf, t->T, t->P, t->S, nq, out + orow * d, stream);
+    }
+#ifdef HAVE_V4D
+    if (stream) FENCE();
+#endif
+    Py_END_ALLOW_THREADS
+    return 0;
+}
+
+static int table_operand(Py_buffer *v, Py_ssize_t d, Py_ssize_t P, Operand *op)
+{
+    if (P < 1 || v->ndim != 2 || v->shape[1] % (RB * d) != 0 || v->shape[1] / d < P) {
+        PyErr_SetString(PyExc_ValueError, "polyphase: W must have shape (T, Ppad*d), Ppad % 16 == 0, Ppad >= P >= 1");
+        return -1;
+    }
+    op->buf = (const double *)v->buf;
+    op->T = v->shape[0];
+    op->S = v->shape[1];
+    op->P = P;
+    return 0;
+}
+
 PyDoc_STRVAR(polyphase_doc,
 "polyphase(X, d, W, P, segs, out, streaming=True)\n--\n\n"
 "out[orow + q*P + r, :] = sum_m W[m, r] * X[xb + q + m, :] for every segment\n"
@@ -164,8 +246,8 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
     Py_ssize_t d, P;
     int streaming = 1;
     if (!PyArg_ParseTuple(args, "OnOnOO|p", &xo, &d, &wo, &P, &so, &oo, &streaming)) return NULL;
-    if (d < 1 || P < 1) {
-        PyErr_SetString(PyExc_ValueError, "polyphase: d and P must be positive");
+    if (d < 1) {
+        PyErr_SetString(PyExc_ValueError, "polyphase: d must be positive");
         return NULL;
     }
     Py_buffer xv, wv, sv, ov;
@@ -176,72 +258,90 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
         PyBuffer_Release(&xv); PyBuffer_Release(&wv); PyBuffer_Release(&sv); return NULL;
     }
     PyObject *result = NULL;
-    const double *X = (const double *)xv.buf;
-    const double *W = (const double *)wv.buf;
-    const int64_t *SG = (const int64_t *)sv.buf;
-    double *out = (double *)ov.buf;
-    Py_ssize_t nx = xv.len / 8, nw = wv.len / 8, ns = sv.len / 8, no = ov.len / 8;
-    if (wv.ndim != 2 || wv.shape[1] % (RB * d) != 0 || wv.shape[1] / d < P) {
-        PyErr_SetString(PyExc_ValueError, "polyphase: W must have shape (T, Ppad*d), Ppad % 16 == 0, Ppad >= P");
-        goto done;
-    }
-    Py_ssize_t T = wv.shape[0], S = wv.shape[1];
-    (void)nw;
-    if (ns % 3 != 0 || nx % d != 0 || no % d != 0) {
+    Operand tab, src;
+    if (table_operand(&wv, d, P, &tab) < 0) goto done;
+    if (sv.len / 8 % 3 != 0 || xv.len / 8 % d != 0 || ov.len / 8 % d != 0) {
         PyErr_SetString(PyExc_ValueError, "polyphase: segs must be (k, 3); X and out must have d columns");
         goto done;
     }
-    Py_ssize_t rows_x = nx / d, rows_o = no / d, k = ns / 3;
-    for (Py_ssize_t s = 0; s < k; s++) {
-        int64_t xb = SG[3 * s], nq = SG[3 * s + 1], orow = SG[3 * s + 2];
-        if (nq < 0 || xb < 0 || orow < 0 || (nq > 0 && (xb + nq - 1 + T > rows_x || orow + nq * P > rows_o))) {
-            PyErr_Format(PyExc_IndexError, "polyphase: segment %zd out of bounds", s);
-            goto done;
-        }
+    src.buf = (const double *)xv.buf;
+    src.rows = xv.len / 8 / d;
+    if (run_segments(&tab, 1, &src, 1, d, (const int64_t *)sv.buf, sv.len / 8 / 3, 3,
+                     (double *)ov.buf, ov.len / 8 / d, streaming) == 0) {
+        result = Py_None;
+        Py_INCREF(result);
     }
-    /* Stream when the output is far larger than a typical L2 and every
-     * 4-double store lands on a 16-byte boundary (d even, base aligned). */
-    int stream = streaming && rows_o * d * 8 > STREAM_BYTES;
-    Py_BEGIN_ALLOW_THREADS
-    for (Py_ssize_t s = 0; s < k; s++) {
-        int64_t xb = SG[3 * s], nq = SG[3 * s + 1], orow = SG[3 * s + 2];
-        const double *xs = X + xb * d;
-        double *os = out + orow * d;
-        /* Non-temporal stores need 16-byte aligned rows (every block start
-         * is, if the segment's is, except a partial last block: memcpy). */
-#ifdef HAVE_V4D
-        if (d <= 4 && nq > 0) {
-            int st = stream && ((uintptr_t)os) % 16 == 0;
-            Py_ssize_t rows = nq + T - 1;
-            double *pat = (double *)malloc(sizeof(double) * 4 * NPAT(d) * rows);
-            if (pat != NULL) {
-                expand(xs, d, rows, pat);
-                switch (d) {
-                case 1: segment_d1(pat, W, T, P, S, nq, os, st); break;
-                case 2: segment_d2(pat, W, T, P, S, nq, os, st); break;
-                case 3: segment_d3(pat, W, T, P, S, nq, os, st); break;
-                default: segment_d4(pat, W, T, P, S, nq, os, st); break;
-                }
-                free(pat);
-                continue;
-            }
-        }
-#endif
-        segment_scalar(xs, d, W, T, P, S, nq, os);
-    }
-#ifdef HAVE_V4D
-    if (stream) FENCE();
-#endif
-    Py_END_ALLOW_THREADS
-    result = Py_None;
-    Py_INCREF(result);
 done:
     PyBuffer_Release(&xv); PyBuffer_Release(&wv); PyBuffer_Release(&sv); PyBuffer_Release(&ov);
     return result;
 }
 
+PyDoc_STRVAR(program_doc,
+"program(sources, d, tables, phases, segs, out, streaming=True)\n--\n\n"
+"Several tables and inputs in one call: segs rows are (table, source, xb,\n"
+"nq, orow) indexing the tuples tables / phases and sources.  Used to write a\n"
+"whole batch (ends, interior, short curves) in output order, so each\n"
+"curve's rows are written once while they are in cache.");
+
+static PyObject *program(PyObject *self, PyObject *args)
+{
+    PyObject *srcs, *tabs, *phs, *so, *oo;
+    Py_ssize_t d;
+    int streaming = 1;
+    if (!PyArg_ParseTuple(args, "O!nO!O!OO|p", &PyTuple_Type, &srcs, &d, &PyTuple_Type, &tabs,
+                          &PyTuple_Type, &phs, &so, &oo, &streaming)) return NULL;
+    Py_ssize_t nsrc = PyTuple_GET_SIZE(srcs), ntab = PyTuple_GET_SIZE(tabs);
+    if (d < 1 || PyTuple_GET_SIZE(phs) != ntab) {
+        PyErr_SetString(PyExc_ValueError, "program: d must be positive and phases match tables");
+        return NULL;
+    }
+    PyObject *result = NULL;
+    Py_ssize_t nb = nsrc + ntab, got = 0;
+    Py_buffer *views = PyMem_Calloc(nb + 2, sizeof(Py_buffer));
+    Operand *ops = PyMem_Calloc(nb, sizeof(Operand));
+    if (views == NULL || ops == NULL) { PyErr_NoMemory(); goto done; }
+    for (Py_ssize_t i = 0; i < nb; i++, got++) {
+        PyObject *o = i < nsrc ? PyTuple_GET_ITEM(srcs, i) : PyTuple_GET_ITEM(tabs, i - nsrc);
+        if (get_buffer(o, &views[i], 0, 0, i < nsrc ? "source" : "table") < 0) goto done;
+        if (i < nsrc) {
+            if (views[i].len / 8 % d != 0) {
+                PyErr_SetString(PyExc_ValueError, "program: sources must have d columns");
+                got++;
+                goto done;
+            }
+            ops[i].buf = (const double *)views[i].buf;
+            ops[i].rows = views[i].len / 8 / d;
+        } else {
+            Py_ssize_t P = PyLong_AsSsize_t(PyTuple_GET_ITEM(phs, i - nsrc));
+            if ((P == -1 && PyErr_Occurred()) || table_operand(&views[i], d, P, &ops[i]) < 0) { got++; goto done; }
+        }
+    }
+    if (get_buffer(so, &views[nb], 0, 1, "segs") < 0) goto done;
+    got++;
+    if (get_buffer(oo, &views[nb + 1], 1, 0, "out") < 0) goto done;
+    got++;
+    if (views[nb].len / 8 % 5 != 0 || views[nb + 1].len / 8 % d != 0) {
+        PyErr_SetString(PyExc_ValueError, "program: segs must be (k, 5) and out must have d columns");
+        goto done;
+    }
+    if (run_segments(ops + nsrc, ntab, ops, nsrc, d, (const int64_t *)views[nb].buf, views[nb].len / 8 / 5, 5,
+                     (double *)views[nb + 1].buf, views[nb + 1].len / 8 / d, streaming) == 0) {
+        result = Py_None;
+        Py_INCREF(result);
+    }
+done:
+    if (views != NULL) {
+        /* buffers 0..got-1 were acquired, in order sources, tables, segs, out */
+        for (Py_ssize_t i = 0; i < got && i < nb + 2; i++) PyBuffer_Release(&views[i]);
+    }
+    PyMem_Free(views);
+    PyMem_Free(ops);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"polyphase", polyphase, METH_VARARGS, polyphase_doc},
+    {"program", program, METH_VARARGS, program_doc},
     {NULL, NULL, 0, NULL},
 };
 

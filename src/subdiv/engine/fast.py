@@ -197,7 +197,7 @@ class OpenPlan:
         self.n_split = n
         self.left = matrix_table(probe[:self.f_left])
         self.right = matrix_table(probe[len(probe) - self.k_right:])
-        self._matrices = {}
+        self._matrices, self._one = {}, {}
 
     def _first_parameter(self, n: int) -> tuple:
         """Parameter of the first computed point of the last level, and 1 if P_0 is prepended."""
@@ -235,46 +235,97 @@ class OpenPlan:
             self._matrices[n] = matrix_table(M) if M.size <= _MATRIX_MAX else None
         return self._matrices[n]
 
-    def run(self, X, starts, ns, out, out_starts, counts) -> None:
-        """Curves with ``ns >= n_split``: interior by the kernel, ends by the end blocks."""
-        d = X.shape[1]
-        X0, starts0 = X, starts
-        a = np.zeros(len(ns), dtype=np.int64)     # absolute index of row `starts` of X
-        b = ns - 1                                 # last absolute index available
-        for t in self.tables[:-1]:
-            qa, qb = a - t.off, b - t.off - (t.taps - 1)
-            nq = qb - qa + 1
-            dst_starts = _starts(nq * t.P)
-            dst = np.empty((int(nq.sum()) * t.P, d))
-            _run(t, X, _segs(starts + (qa + t.off - a), nq, dst_starts), dst)
-            X, starts, a, b = dst, dst_starts, qa * t.P, (qb + 1) * t.P - 1
-        t = self.tables[-1]
-        q_hi = self._q_hi(ns)
-        if np.any(self.q_lo + t.off < a) or np.any(q_hi + t.off + t.taps - 1 > b):
-            raise AssertionError("interior stencil outside the computed data")
-        segs = _segs(starts + (self.q_lo + t.off - a), q_hi - self.q_lo + 1, out_starts + self.f_left)
-        _run(t, X, segs, out)
-        _apply_block(self.left, X0, starts0, out, out_starts)
-        _apply_block(self.right, X0, starts0 + ns - self.window, out, out_starts + counts - self.k_right)
+    def recipe(self, starts, ns, out_starts, counts) -> tuple:
+        """Kernel work for a packed batch: ``(stages, tables, segs, fallback)``.
 
-    def run_short(self, X, starts, ns, out, out_starts) -> np.ndarray:
-        """Curves with ``ns < n_split``, grouped by length.
-
-        Returns the indices of curves whose whole-curve matrix would be too big
-        (many levels); the caller refines those with the reference engine.
+        ``stages`` are the intermediate fused levels, ``(table, segs, rows)``
+        each reading the previous buffer (the control points first); ``segs``
+        rows ``(table, source, xb, nq, orow)`` write every output row once, in
+        address order: per curve its left block, interior and right block, or
+        its whole-curve block if it is short.  ``fallback`` lists curves whose
+        whole-curve block would be too big (many levels on very short curves).
         """
-        left = []
-        for n in np.unique(ns):
-            sel = np.flatnonzero(ns == n)
+        tables = [self.tables[-1], self.left, self.right]
+        rows, fallback = [], []
+        long = ns >= self.n_split
+        li = np.flatnonzero(long)
+        stages_ = []
+        last_source = 0
+        if len(li):
+            st0, n = starts[li], ns[li]
+            xs, a, b = st0, np.zeros(len(li), dtype=np.int64), n - 1
+            for t in self.tables[:-1]:
+                qa, qb = a - t.off, b - t.off - (t.taps - 1)
+                nq = qb - qa + 1
+                dst_starts = _starts(nq * t.P)
+                stages_.append((t, _segs(xs + (qa + t.off - a), nq, dst_starts), int(nq.sum()) * t.P))
+                xs, a, b = dst_starts, qa * t.P, (qb + 1) * t.P - 1
+            last_source = len(stages_)
+            t = self.tables[-1]
+            q_hi = self._q_hi(n)
+            if np.any(self.q_lo + t.off < a) or np.any(q_hi + t.off + t.taps - 1 > b):
+                raise AssertionError("interior stencil outside the computed data")
+            o = out_starts[li]
+            one = np.ones(len(li), dtype=np.int64)
+            blocks = np.stack([
+                np.stack([one * 1, one * 0, st0, one, o], axis=1),
+                np.stack([one * 0, one * last_source, xs + (self.q_lo + t.off - a), q_hi - self.q_lo + 1,
+                          o + self.f_left], axis=1),
+                np.stack([one * 2, one * 0, st0 + n - self.window, one, o + counts[li] - self.k_right], axis=1),
+            ], axis=1)
+            keep = np.array([self.f_left > 0, True, self.k_right > 0])
+            rows.append(blocks[:, keep].reshape(-1, 5))
+        si = np.flatnonzero(~long)
+        for n in (np.unique(ns[si]) if len(si) else ()):
+            sel = si[ns[si] == n]
             M = self.matrix(int(n))
             if M is None:
-                left.append(sel)
-            else:
-                _apply_block(M, X, starts[sel], out, out_starts[sel])
-        return np.concatenate(left) if left else np.zeros(0, dtype=np.int64)
+                fallback.append(sel)
+                continue
+            tables.append(M)
+            one = np.ones(len(sel), dtype=np.int64)
+            rows.append(np.stack([one * (len(tables) - 1), one * 0, starts[sel], one, out_starts[sel]], axis=1))
+        segs = np.concatenate(rows) if rows else np.zeros((0, 5), dtype=np.int64)
+        if len(rows) > 1:
+            segs = segs[np.argsort(segs[:, 4], kind="stable")]
+        return stages_, tables, np.ascontiguousarray(segs, dtype=np.int64), (
+            np.concatenate(fallback) if fallback else np.zeros(0, dtype=np.int64))
+
+    def execute(self, recipe, X, out) -> None:
+        stages_, tables, segs, _ = recipe
+        sources = [X]
+        for t, sg, rows in stages_:
+            dst = np.empty((rows, X.shape[1]))
+            _run(t, sources[-1], sg, dst)
+            sources.append(dst)
+        _program(sources, tables, segs, out)
+
+    def run_one(self, X, out) -> None:
+        """One curve (any length >= the minimum); recipes are cached per length."""
+        n = len(X)
+        rec = self._one.get(n)
+        if rec is None:
+            if len(self._one) > 64:
+                self._one.clear()
+            rec = self._one[n] = self.recipe(np.zeros(1, np.int64), np.array([n], np.int64),
+                                             np.zeros(1, np.int64), np.array([len(out)], np.int64))
+        if len(rec[3]):
+            out[...] = reference.refine(X, self.steps, self.mode)
+            return
+        self.execute(rec, X, out)
 
 
-def _apply_block(table, X, win_starts, out, out_starts) -> None:
-    """``out[out_starts + r] = sum_m M[r, m] X[win_starts + m]`` for every curve, one kernel call."""
-    if table.P and len(win_starts):
-        _run(table, X, _segs(win_starts, np.ones_like(win_starts), out_starts), out)
+def _program(sources, tables, segs, out) -> None:
+    """All segments of a recipe in one kernel call (one per coordinate if d > 4)."""
+    if not len(segs):
+        return
+    d = out.shape[1]
+    phases = tuple(max(t.P, 1) for t in tables)  # an empty end block is never referenced
+    if d <= _VECTOR_DIMS:
+        _kernel.program(tuple(sources), d, tuple(t.interleaved(d) for t in tables), phases, segs, out)
+        return
+    Ws = tuple(t.interleaved(1) for t in tables)
+    for c in range(d):
+        col = np.ascontiguousarray(out[:, c])
+        _kernel.program(tuple(np.ascontiguousarray(x[:, c]) for x in sources), 1, Ws, phases, segs, col)
+        out[:, c] = col

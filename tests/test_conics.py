@@ -133,14 +133,15 @@ def test_reproduction_errors_report():
 
 def test_reproduction_errors_of_an_ellipse():
     rows = reproduction_errors(7, 10, center=(2.0, 1.0), semi_axes=(3.0, 0.4), rotation=-0.7)
-    assert all(r["spread"] < 3e-15 and r["off_level_circle"] < 3e-15 and r["centre_drift"] < 1e-15
+    # rounding level here: coordinates up to ~5, divided by b = 0.4 when mapped back
+    assert all(r["spread"] < 1e-14 and r["off_level_circle"] < 1e-14 and r["centre_drift"] < 2e-15
                for r in rows)
     # the limit: the 10-level points, mapped back by hand, sit on the circle of radius F_10 / F
     P = ellipse_polygon(7, (3.0, 0.4), (2.0, 1.0), -0.7)
     Q = conic_scheme(7).refine(P, 10) - (2.0, 1.0)
     c, s = math.cos(-0.7), math.sin(-0.7)
     u, v = (c * Q[:, 0] + s * Q[:, 1]) / 3.0, (-s * Q[:, 0] + c * Q[:, 1]) / 0.4
-    assert np.abs(np.hypot(u, v) - (1 - rows[-1]["to_limit"])).max() < 3e-15
+    assert np.abs(np.hypot(u, v) - (1 - rows[-1]["to_limit"])).max() < 1e-14
 
 
 def test_reproduction_markdown():

@@ -251,12 +251,13 @@ def _groups(curves) -> list:
     curves = list(curves)
     if not curves:
         return []
-    if all(type(c) is np.ndarray and c.ndim == 2 and c.dtype.kind in "fiu" for c in curves):
-        flats = None
-    else:
+    shapes = _shapes_2d(curves)
+    if shapes is None:
         curves, flats = _validate_each(curves)
-    ns = np.fromiter((len(c) for c in curves), dtype=np.int64, count=len(curves))
-    dims = np.fromiter((c.shape[1] for c in curves), dtype=np.int64, count=len(curves))
+        shapes = np.array([c.shape for c in curves], dtype=np.int64)
+    else:
+        flats = None
+    ns, dims = shapes[:, 0], shapes[:, 1]
     for bad, what in ((ns == 0, "no points given"), (dims == 0, "points have no coordinates (shape (n, 0))")):
         if bad.any():
             raise PointsError(f"curve {int(np.flatnonzero(bad)[0])}: {what}")
@@ -269,6 +270,17 @@ def _groups(curves) -> list:
         flat = flats is not None and bool(flats[idx[0]])
         groups.append((X, ns[idx], flat, idx))
     return groups
+
+
+def _shapes_2d(curves):
+    """``(k, 2)`` shapes if every curve is a 2-D numeric ndarray (one pass), else None."""
+    try:
+        if not all(c.dtype.kind in "fiu" for c in curves):
+            return None
+        shapes = np.array([c.shape for c in curves], dtype=np.int64)
+    except (AttributeError, ValueError, TypeError):  # lists, 1-D or mixed-rank arrays
+        return None
+    return shapes if shapes.ndim == 2 and shapes.shape[1] == 2 else None
 
 
 def _validate_each(curves) -> tuple:

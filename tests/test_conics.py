@@ -141,7 +141,7 @@ def test_reproduction_errors_of_an_ellipse():
     Q = conic_scheme(7).refine(P, 10) - (2.0, 1.0)
     c, s = math.cos(-0.7), math.sin(-0.7)
     u, v = (c * Q[:, 0] + s * Q[:, 1]) / 3.0, (-s * Q[:, 0] + c * Q[:, 1]) / 0.4
-    assert np.abs(np.hypot(u, v) - (1 - rows[-1]["to_limit"])).max() < 1e-14
+    assert np.abs(np.hypot(u, v) - (1 + rows[-1]["to_limit"])).max() < 1e-14  # shrinking to the limit
 
 
 def test_reproduction_markdown():

@@ -160,6 +160,19 @@ class _CountingClient:
         return _FakeFuture(fn(*args), self.log)
 
 
+def test_a_scheme_object_with_a_custom_mask_travels_to_the_workers(client, tmp_path):
+    import subdiv
+
+    s = subdiv.scheme("custom", mask="1/4 3/4 3/4 1/4 @ -1")  # Chaikin typed in by hand
+    src, dst = tmp_path / "in.geojsonl", tmp_path / "out.geojsonl"
+    geoms = geometries(4)
+    write_lines(src, geoms)
+    report = smooth_batch(str(src), str(dst), s, 3, client=client, timeout=60)
+    assert report.failed == []
+    for g, line in zip(geoms, dst.read_text().splitlines()):
+        assert shape(json.loads(line)["geometry"]).equals_exact(smooth(g, "chaikin", 3), 0)
+
+
 def test_streaming_keeps_at_most_max_in_flight_chunks(tmp_path):
     src, dst = tmp_path / "in.geojsonl", tmp_path / "out.geojsonl"
     write_lines(src, [LineString(walk(6, i)) for i in range(50)])
@@ -197,12 +210,13 @@ def test_bad_batch_input(client, tmp_path):
         (dict(chunk_size=0), ParameterError, "chunk_size must be a positive integer, got 0"),
         (dict(smoothness=3), ParameterError, "unknown batch option 'smoothness'"),
         (dict(scheme="nope"), Exception, "unknown scheme 'nope'"),
+        (dict(levels=-1), Exception, "levels must be a non-negative integer, got -1"),
     ]
     for kw, err, msg in cases:
-        args = dict(src=str(src), dst=str(out), scheme="tan4", client=client)
+        args = dict(src=str(src), dst=str(out), scheme="tan4", levels=2, client=client)
         args.update(kw)
         with pytest.raises(err, match=msg):
-            smooth_batch(args.pop("src"), args.pop("dst"), args.pop("scheme"), 2, **args)
+            smooth_batch(args.pop("src"), args.pop("dst"), args.pop("scheme"), args.pop("levels"), **args)
         assert not out.exists() and not (tmp_path / "out.csv").exists()
     bad_csv = tmp_path / "in.csv"
     bad_csv.write_text("a,b\n1,2\n")

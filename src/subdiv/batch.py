@@ -259,8 +259,8 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
     ----------
     src, dst : str
         Paths of the same batch format (see the module docstring).
-    scheme : str
-        Scheme name; scheme parameters go in ``params=dict(...)`` of ``options``.
+    scheme : str or Scheme
+        Scheme name (its parameters go in ``params=dict(...)``) or a Scheme.
     levels : int
         Subdivision levels (or ``max_segment=`` in ``options``).
     scheduler : str, optional
@@ -307,6 +307,7 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
     >>> json.loads(open(dst).read())["geometry"]["coordinates"]
     [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0], [2.0, 0.0]]
     """
+    from .engine.validate import as_levels
     from .gis.curves import resolve_scheme
 
     fmt = _format_of(src)
@@ -322,11 +323,9 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
     if unknown:
         raise ParameterError(f"unknown batch option {unknown[0]!r} (options: fixed_ends, corners, "
                              f"preserve_area, max_segment, vertices, params)")
-    resolve_scheme(scheme, params)  # a bad scheme fails here, before any cluster starts
-    options["levels"] = levels
-    scheme_name = scheme if isinstance(scheme, str) else scheme.name
-    if not isinstance(scheme, str):
-        params = {**scheme.params, **params} if scheme.name != "custom" else params
+    resolve_scheme(scheme, params)  # a bad scheme or level count fails here, before any cluster starts
+    options["levels"] = as_levels(levels)
+    scheme_name = scheme  # a name, or a Scheme (cloudpickle ships its mask function to the workers)
     directory = os.path.dirname(os.path.abspath(dst))
     fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=os.path.splitext(dst)[1], dir=directory)
     os.close(fd)

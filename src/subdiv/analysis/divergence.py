@@ -38,7 +38,12 @@ def divergence_witness(mask):
     if e - s < 1:
         return None
     for eps in (0, 1):
-        T = np.array([[float(mask[2 * n - j + eps]) for j in range(s, e)] for n in range(s, e)])
+        try:
+            T = np.array([[float(mask[2 * n - j + eps]) for j in range(s, e)] for n in range(s, e)])
+        except OverflowError:
+            return None  # beyond float64: the engine reports that itself, more usefully
+        if not np.isfinite(T).all():
+            return None
         ev = np.abs(np.linalg.eigvals(T))
         ev = np.delete(ev, np.argmin(np.abs(ev - 1)))  # the eigenvalue 1 of the constants
         if ev.size and ev.max() > 1 + MARGIN:

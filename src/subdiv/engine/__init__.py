@@ -218,7 +218,8 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
         fast.warn_fallback()
         dst[...] = reference.refine(P, setting.steps, mode)
     else:
-        setting.plan(mode).run_one(P, dst)
+        # non-temporal stores only into a caller's (warm) buffer, see _kernel.c
+        setting.plan(mode).run_one(P, dst, out is not None)
     if out is not None:
         return out
     return dst.reshape(-1) if flat else dst

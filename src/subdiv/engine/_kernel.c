@@ -23,8 +23,14 @@
 
 #define RB 16 /* phase padding of a table row: the widest vector block */
 /* Outputs larger than this bypass the cache.  Measured on the development
- * machine (4 MB L2, large shared L3): no gain at 16 MB, 2x at 160 MB. */
+ * machine (4 MB L2, large shared L3), warm output: no gain at 16 MB, 2x at
+ * 160 MB.  Into fresh pages non-temporal stores are slower (the page fault
+ * has just brought the zeroed line into cache), so Python enables streaming
+ * only for caller-provided buffers (out=). */
 #define STREAM_BYTES (32 << 20)
+/* ... and only in long runs: short segments (a batch of small curves) leave
+ * partial lines behind, which cost more than the cache pollution saved. */
+#define STREAM_SEGMENT_BYTES (1 << 20)
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 /* Runtime dispatch (glibc ifunc) between x86-64-v3 (AVX2+FMA) and baseline
@@ -119,7 +125,7 @@ static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ss
 
 VSEG(segment_d1, 1, 16)
 VSEG(segment_d2, 2, 16)
-VSEG(segment_d3, 3, 8)
+VSEG(segment_d3, 3, 16)
 VSEG(segment_d4, 4, 8)
 
 /* Pattern vectors of rows [0, rows) of X: 4*NPAT(d) doubles per point. */
@@ -157,7 +163,7 @@ static void apply_segment(const double *xs, Py_ssize_t d, const double *W, Py_ss
     if (d <= 4 && nq > 0) {
         /* Non-temporal stores need 16-byte aligned rows (every block start
          * is, if the segment's is, except a partial last block: memcpy). */
-        int st = stream && ((uintptr_t)os) % 16 == 0;
+        int st = stream && ((uintptr_t)os) % 16 == 0 && nq * P * d * 8 >= STREAM_SEGMENT_BYTES;
         Py_ssize_t rows = nq + T - 1;
         double buf[4 * 3 * 64];
         double *pat = rows <= 64 ? buf : (double *)malloc(sizeof(double) * 4 * NPAT(d) * rows);

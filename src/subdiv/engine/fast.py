@@ -85,17 +85,17 @@ def _segs(xb, nq, orow) -> np.ndarray:
 _VECTOR_DIMS = 4  # the kernel has register-blocked loops for d = 1..4
 
 
-def _run(table, X, segs, dst) -> None:
+def _run(table, X, segs, dst, stream: bool = False) -> None:
     d = X.shape[1]
     if d <= _VECTOR_DIMS:
-        _kernel.polyphase(X, d, table.interleaved(d), table.P, segs, dst)
+        _kernel.polyphase(X, d, table.interleaved(d), table.P, segs, dst, stream)
         return
     # Wider points: one coordinate at a time through the d = 1 loop (the
     # strided copies cost less than a scalar kernel would).  The column is
     # copied out first because the segments may cover only part of dst.
     for c in range(d):
         col = np.ascontiguousarray(dst[:, c])
-        _kernel.polyphase(np.ascontiguousarray(X[:, c]), 1, table.interleaved(1), table.P, segs, col)
+        _kernel.polyphase(np.ascontiguousarray(X[:, c]), 1, table.interleaved(1), table.P, segs, col, False)
         dst[:, c] = col
 
 
@@ -106,9 +106,12 @@ class ClosedPlan:
         self.tables = stages(steps)
         self._one = {}
 
-    def run_one(self, X, out) -> None:
+    def run_one(self, X, out, stream: bool = False) -> None:
         """One curve: the per-call work is a gather, a kernel call per stage and no allocation
-        beyond the (small) wrapped copies of the inputs of each stage."""
+        beyond the (small) wrapped copies of the inputs of each stage.
+
+        ``stream``: allow non-temporal stores (only worth it for a reused, warm ``out``).
+        """
         n = len(X)
         plan = self._one.get(n)
         if plan is None:
@@ -123,7 +126,7 @@ class ClosedPlan:
         last = len(plan) - 1
         for k, (t, idx, segs) in enumerate(plan):
             dst = out if k == last else np.empty((len(X) * t.P, X.shape[1]))
-            _run(t, X[idx], segs, dst)
+            _run(t, X[idx], segs, dst, stream and k == last)
             X = dst
 
     def run(self, X, starts, ns, out, out_starts) -> None:
@@ -291,16 +294,16 @@ class OpenPlan:
         return stages_, tables, np.ascontiguousarray(segs, dtype=np.int64), (
             np.concatenate(fallback) if fallback else np.zeros(0, dtype=np.int64))
 
-    def execute(self, recipe, X, out) -> None:
+    def execute(self, recipe, X, out, stream: bool = False) -> None:
         stages_, tables, segs, _ = recipe
         sources = [X]
         for t, sg, rows in stages_:
             dst = np.empty((rows, X.shape[1]))
             _run(t, sources[-1], sg, dst)
             sources.append(dst)
-        _program(sources, tables, segs, out)
+        _program(sources, tables, segs, out, stream)
 
-    def run_one(self, X, out) -> None:
+    def run_one(self, X, out, stream: bool = False) -> None:
         """One curve (any length >= the minimum); recipes are cached per length."""
         n = len(X)
         rec = self._one.get(n)
@@ -312,20 +315,20 @@ class OpenPlan:
         if len(rec[3]):
             out[...] = reference.refine(X, self.steps, self.mode)
             return
-        self.execute(rec, X, out)
+        self.execute(rec, X, out, stream)
 
 
-def _program(sources, tables, segs, out) -> None:
+def _program(sources, tables, segs, out, stream: bool = False) -> None:
     """All segments of a recipe in one kernel call (one per coordinate if d > 4)."""
     if not len(segs):
         return
     d = out.shape[1]
     phases = tuple(max(t.P, 1) for t in tables)  # an empty end block is never referenced
     if d <= _VECTOR_DIMS:
-        _kernel.program(tuple(sources), d, tuple(t.interleaved(d) for t in tables), phases, segs, out)
+        _kernel.program(tuple(sources), d, tuple(t.interleaved(d) for t in tables), phases, segs, out, stream)
         return
     Ws = tuple(t.interleaved(1) for t in tables)
     for c in range(d):
         col = np.ascontiguousarray(out[:, c])
-        _kernel.program(tuple(np.ascontiguousarray(x[:, c]) for x in sources), 1, Ws, phases, segs, col)
+        _kernel.program(tuple(np.ascontiguousarray(x[:, c]) for x in sources), 1, Ws, phases, segs, col, False)
         out[:, c] = col

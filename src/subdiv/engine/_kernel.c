@@ -93,7 +93,8 @@ static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ss
  * output: the accumulators are the output vectors themselves (no shuffles
  * before the store).  The input point is broadcast as a pattern vector
  * (x0 x1 x0 x1 for D = 2, x0 x1 x2 x0 / x1 x2 x0 x1 / x2 x0 x1 x2 for D = 3).
- * NB*D/4 accumulators stay in registers (8 of the 16 AVX registers). */
+ * NB*D/4 accumulators stay in registers (8 of the 16 AVX registers; 12
+ * for D = 3, measured 1.4x faster there than blocks of 8 phases). */
 #define NACC(D, NB) ((NB) * (D) / 4)
 #define NPAT(D) ((D) == 3 ? 3 : 1)
 #define VSEG(NAME, D, NB)                                                               \

@@ -25,6 +25,8 @@ from .smoothness import step_norms
 
 __all__ = ["holder_bounds"]
 
+_MAX_MATRIX = 64  # beyond this the 2^L eigenvalue problems cost seconds
+
 
 def _remove_factors(a: Laurent):
     N, r = 0, a
@@ -64,9 +66,12 @@ def holder_bounds(a: Laurent, L: int = 6) -> dict:
     def coef(k):
         return rf[k] if 0 <= k < len(rf) else 0.0
 
+    if K > _MAX_MATRIX:
+        return {"lower": lower, "upper": None, "N": N, "L": L, "arithmetic": "float",
+                "note": f"upper bound skipped: {K} x {K} matrices (more than {_MAX_MATRIX})"}
     T = [np.array([[coef(2 * i - j + e) for j in range(K)] for i in range(K)]) for e in (0, 1)]
     rho = 0.0
-    for length in range(1, L + 1):
+    for length in range(1, L + 1 if K <= 24 else min(L, 3) + 1):
         for word in product((0, 1), repeat=length):
             M = np.eye(K)
             for e in word:

@@ -24,6 +24,7 @@ STATIONARY_LIMITS = {"siddiqi-younis": "siddiqi-ahmad"}
 """Known stationary limits of non-stationary registry schemes (SPEC section 2)."""
 
 _MAX_LEVELS = 16
+_MAX_EIGEN = 24  # exact Gauss-Jordan on (len x len) Fractions grows fast
 
 
 def _s(x):
@@ -78,7 +79,8 @@ class Report:
                   f"| parametrisation | {d['parametrisation']} |"]
         h = d.get("holder") or {}
         if h.get("lower") is not None:
-            lines.append(f"| Hoelder exponent (float bounds) | {h['lower']:.6f} <= alpha <= {h['upper']:.6f} |")
+            up = "?" if h.get("upper") is None else f"{h['upper']:.6f}"
+            lines.append(f"| Hoelder exponent (float bounds) | {h['lower']:.6f} <= alpha <= {up} |")
         lines += ["", "### Smoothness proof (seed 000, Theorem 3)", "",
                   "| C^n | mask of S_(n+1) | L | norm of (S_(n+1)/2)^L | result |", "|---|---|---|---|---|"]
         for p in d["proof"]:
@@ -138,7 +140,10 @@ def _analyze_exact(mask: Mask, max_L: int) -> dict:
     if abs(t - c) > max(tol, 0):
         notes.append(f"tau = a'(1)/2 = {t} differs from the mask centre {c}: the engine places outputs "
                      f"at the centre, where polynomials of degree <= {rep_engine} are reproduced")
-    pos, tan = limit_stencils(a) if cont >= 0 and mask.is_exact else (None, None)
+    small = len(mask) <= _MAX_EIGEN
+    pos, tan = limit_stencils(a) if cont >= 0 and mask.is_exact and small else (None, None)
+    if cont >= 0 and not small:
+        notes.append(f"limit stencils skipped: exact eigenvectors of masks longer than {_MAX_EIGEN}")
     if cont < 1:
         tan = None
     d.update(converges=True if cont >= 0 else None, continuity=cont,

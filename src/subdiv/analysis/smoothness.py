@@ -25,6 +25,9 @@ __all__ = ["divided_difference", "step_norm", "step_norms", "OrderProof", "prove
 DEFAULT_MAX_L = 8
 """Largest L tried by default: the L-step mask has about ``2^L * len(a)`` coefficients."""
 
+WORK_BUDGET = 2_000_000
+"""Most multiply-adds spent on one L-step product; larger L are not tried (long user masks)."""
+
 
 def divided_difference(a: Laurent, n: int, tol: float = 0) -> Laurent:
     """The symbol ``(2z/(1+z))^n a(z)`` of the n-th divided-difference scheme.
@@ -61,8 +64,11 @@ def step_norms(b: Laurent, max_L: int):
     """Yield ``(L, ||S_b^L||_inf)`` for L = 1..max_L, building the L-step mask incrementally."""
     ints, D = _integer_form(b)
     prod = list(ints)  # coefficients of b(z) b(z^2) ... b(z^{2^{L-1}}) times D^L, from z^{start * (2^L - 1)}
+    nnz = sum(1 for c in ints if c)
     for L in range(1, max_L + 1):
         if L > 1:
+            if len(prod) * nnz > WORK_BUDGET:
+                return
             m = 2 ** (L - 1)
             out = [0] * (len(prod) + m * (len(ints) - 1))
             for k, c in enumerate(ints):
@@ -117,10 +123,16 @@ class OrderProof:
                 "norms": [[L, num(v)] for L, v in self.norms], "reason": self.reason}
 
 
-def test_order(a: Laurent, n: int, max_L: int = DEFAULT_MAX_L, tol: float = 0) -> OrderProof:
-    """Try to prove C^n with ``L = 1..max_L`` (``tol``: rounding accepted in float masks)."""
+def test_order(a: Laurent, n: int, max_L: int = DEFAULT_MAX_L, tol: float = 0, previous=None) -> OrderProof:
+    """Try to prove C^n with ``L = 1..max_L`` (``tol``: rounding accepted in float masks).
+
+    ``previous`` may give ``a^{(n)}`` to save recomputing the first n divisions.
+    """
     try:
-        d = divided_difference(a, n + 1, tol)
+        if previous is not None:
+            d = (previous.divide_one_plus_z(tol) * 2).shift(1)
+        else:
+            d = divided_difference(a, n + 1, tol)
     except NotDivisible as exc:
         return OrderProof(n, None, False, None, None, (),
                           f"(1+z)^{n + 1} does not divide a(z): {exc}; S_{n + 1} does not exist, "
@@ -132,10 +144,11 @@ def test_order(a: Laurent, n: int, max_L: int = DEFAULT_MAX_L, tol: float = 0) -
         if v < 1:
             return OrderProof(n, d, True, L, v, tuple(norms), f"||(S_{n + 1}/2)^{L}||_inf = {v} < 1")
     return OrderProof(n, d, False, None, norms[-1][1], tuple(norms),
-                      f"||(S_{n + 1}/2)^L||_inf >= 1 for every L <= {max_L} (test inconclusive)")
+                      f"||(S_{n + 1}/2)^L||_inf >= 1 for every L <= {norms[-1][0]} (test inconclusive)"
+                      + ("" if norms[-1][0] == max_L else "; larger L exceed the work budget"))
 
 
-def prove_continuity(a: Laurent, max_L: int = DEFAULT_MAX_L, max_order: int = 32, tol: float = 0):
+def prove_continuity(a: Laurent, max_L: int = DEFAULT_MAX_L, max_order: int = 64, tol: float = 0):
     """Largest n for which the test proves C^n (-1 if not even convergence), and every proof tried.
 
     Orders are tried from 0 upwards and the search stops at the first failure,
@@ -149,8 +162,10 @@ def prove_continuity(a: Laurent, max_L: int = DEFAULT_MAX_L, max_order: int = 32
     """
     proofs = []
     best = -1
+    prev = a
     for n in range(max_order + 1):
-        p = test_order(a, n, max_L, tol)
+        p = test_order(a, n, max_L, tol, previous=prev)
+        prev = p.mask
         proofs.append(p)
         if not p.passed:
             break

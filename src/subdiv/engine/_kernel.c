@@ -91,7 +91,7 @@ static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ss
  * The table is interleaved, Wd[m, r*D + c] = W[m, r], so that NB phases of
  * D coordinates are NB*D consecutive doubles of both the table row and the
  * output: the accumulators are the output vectors themselves (no shuffles
- * before the store).  The input point is broadcast as a pattern vector
+ * before the store).  Each input point is pre-expanded (expand) into its pattern vectors
  * (x0 x1 x0 x1 for D = 2, x0 x1 x2 x0 / x1 x2 x0 x1 / x2 x0 x1 x2 for D = 3).
  * NB*D/4 accumulators stay in registers (8 of the 16 AVX registers; 12
  * for D = 3, measured 1.4x faster there than blocks of 8 phases). */

@@ -58,6 +58,7 @@ def test_other_outputs(cli, tmp_path, ext):
     ("[[[0,0,0],[1,0,0]],[[0,1,0],[1,1,true]]]", [], "grid holds a non-numeric value True"),
     ("[[[0,0,0],[1,0,0]],", [], "g.json: malformed JSON"),
     ("{\"points\": []}", [], "JSON object needs a 'grid' list"),
+    ("[[[" + "9" * 5000 + "]]]", [], "g.json: malformed JSON: Exceeds the limit"),
     (None, ["--closed-u"], "grid too small in the u direction: 3 rows but scheme 'siddiqi-ahmad'"),
     (None, ["--closed-v", "--boundary-v", "trim"], "boundary_v='trim' applies to open directions only"),
     (None, ["--levels", "30"], "over the cap"),

@@ -175,6 +175,14 @@ def test_bad_scheme_and_levels():
         refine(np.zeros((4, 4, 3)), -1, "dlg")
 
 
+def test_overflow_is_an_error_not_inf():
+    G = np.full((6, 6, 2), 1.7e308)
+    G[::2] *= -1
+    with np.errstate(all="ignore"):
+        with pytest.raises(PointsError, match="refined grid coordinates overflow float64"):
+            refine(G, 1, "dlg")
+
+
 def test_memory_cap_checked_before_allocating():
     G = np.zeros((10, 10, 3))
     set_max_output_bytes(10_000)

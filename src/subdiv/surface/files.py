@@ -53,6 +53,8 @@ def read_grid(path: str) -> np.ndarray:
             raise FormatError(f"{path}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
         except RecursionError:
             raise FormatError(f"{path}: malformed JSON: nested too deeply") from None
+        except ValueError as exc:  # e.g. an integer literal over Python's digit limit
+            raise FormatError(f"{path}: malformed JSON: {exc}") from None
         if isinstance(arr, dict):
             if "grid" not in arr:
                 raise FormatError(f"{path}: JSON object needs a 'grid' list")

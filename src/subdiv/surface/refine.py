@@ -128,7 +128,8 @@ def refine(grid, levels: int, scheme_u, scheme_v=None, closed_u: bool = False, c
     ------
     PointsError
         Ragged, empty or non-finite grids, grids smaller than a stencil,
-        closure flags that are not booleans, a repeated seam.
+        closure flags that are not booleans, a repeated seam, coordinates
+        so large that the refinement overflows.
     ResourceLimitError
         Output over the cap of :mod:`subdiv.limits` (checked before allocating).
 
@@ -172,4 +173,6 @@ def refine(grid, levels: int, scheme_u, scheme_v=None, closed_u: bool = False, c
     H = _refine_axis0(G, su, levels, cu, bu, first_level)
     H = np.ascontiguousarray(H.transpose(1, 0, 2))
     H = _refine_axis0(H, sv, levels, cv, bv, first_level)
+    if not np.isfinite(H).all():  # finite input, so float64 overflow of huge coordinates
+        raise PointsError("refined grid coordinates overflow float64; scale the control points down")
     return np.ascontiguousarray(H.transpose(1, 0, 2))

@@ -117,10 +117,18 @@ def test_levels_zero_returns_a_copy():
     assert R is not G and np.array_equal(R, G)
 
 
-def test_non_stationary_first_level_is_passed_through():
+def test_non_stationary_levels_continue_with_first_level():
     # For a stationary scheme first_level changes nothing ...
-    G = np.random.default_rng(3).normal(size=(6, 6, 2))
+    G = np.random.default_rng(3).normal(size=(6, 7, 2))
     assert np.array_equal(refine(G, 1, "dlg", first_level=3), refine(G, 1, "dlg"))
+    # ... for a non-stationary one, two levels are level 0 then level 1, in both
+    # directions; each level's mask differs, so first_level matters.
+    s = subdiv.scheme("siddiqi-younis", alpha="pi/7")
+    two = refine(G, 2, s, closed_u=True, closed_v=True)
+    step = refine(refine(G, 1, s, closed_u=True, closed_v=True), 1, s, closed_u=True, closed_v=True, first_level=1)
+    wrong = refine(refine(G, 1, s, closed_u=True, closed_v=True), 1, s, closed_u=True, closed_v=True)
+    assert np.allclose(two, step, rtol=0, atol=1e-13)
+    assert np.abs(two - wrong).max() > 1e-4
 
 
 @pytest.mark.parametrize("grid,msg", [

@@ -105,3 +105,11 @@ def test_torus_control_grid_refined_by_surface_command(cli, tmp_path):
     R = np.load(out)
     rho = np.hypot(R[..., 0], R[..., 1])
     assert np.abs(np.hypot(rho - 2, R[..., 2]) - 0.5).max() < 1e-10
+
+
+def test_smoothness_report(cli, tmp_path):
+    src, out = tmp_path / "g.json", tmp_path / "r.json"
+    src.write_text(json.dumps(saddle_grid().tolist()))
+    r = cli("surface", "--scheme", "bspline", "--scheme-v", "dlg", "-n", "1", "--smoothness", str(src), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.startswith("subdiv surface: tensor product C^1 (u: C^2, exact proof") and "v: C^1" in r.stderr

@@ -30,6 +30,8 @@ def register(sub):
     p.add_argument("--boundary-u", default=None, help="open u ends: reflect (default) or trim")
     p.add_argument("--boundary-v", default=None, help="open v ends: reflect (default) or trim")
     p.add_argument("--triangles", action="store_true", help="write triangles instead of quads (OBJ)")
+    p.add_argument("--smoothness", action="store_true",
+                   help="also print the proven smoothness of the tensor-product scheme (stderr)")
     p.set_defaults(func=run)
 
 
@@ -70,4 +72,16 @@ def run(args):
     comment = (f"subdiv surface: {su!r} x {sv!r}, {args.levels} level(s), "
                f"closed_u={args.closed_u}, closed_v={args.closed_v}")
     write_output(args.output, ext, R, args.closed_u, args.closed_v, args.triangles, comment)
+    if args.smoothness:
+        import sys
+
+        from ...surface.smoothness import smoothness
+
+        rep = smoothness(su, sv)
+
+        def c(k):
+            return f"C^{k}" if k >= 0 else "nothing proven"
+
+        print(f"subdiv surface: tensor product {c(rep['continuity'])} (u: {c(rep['u']['continuity'])}, "
+              f"{rep['u']['how']}; v: {c(rep['v']['continuity'])}, {rep['v']['how']})", file=sys.stderr)
     return 0

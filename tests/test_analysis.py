@@ -265,7 +265,35 @@ def test_every_registry_scheme_analyses_to_json():
         if sch["name"] == "custom":
             continue
         d = subdiv.analyze(sch["name"]).to_dict()
-        json.dumps(d)
+        json.dumps(d, allow_nan=False)
         for key in ("sum_rules", "continuity", "proof", "generation_degree", "reproduction_degree",
                     "support", "symmetric", "interpolating", "holder"):
             assert key in d
+
+
+def test_divergence_is_reported_when_proven():
+    from subdiv.catalog.dlg import dlg_mask
+
+    r = subdiv.analyze(dlg_mask(F(1)))   # the registry refuses w = 1; the bare mask is analysed
+    assert r["converges"] is False and r["continuity"] == -1
+    assert any("eigenvalue of modulus 2 > 1" in n for n in r["notes"])
+    r = subdiv.analyze(Mask([1, 1]))     # Haar: neither proven nor refuted
+    assert r["converges"] is None
+    assert any("not a proof of divergence" in n for n in r["notes"])
+
+
+def test_long_masks_stay_bounded():
+    # B-spline of degree n is C^(n-1) (classical); long masks must not explode the L-step search
+    r = subdiv.analyze("bspline", degree=40)
+    assert r["continuity"] == 39 and r["generation_degree"] == 40
+    r = subdiv.analyze(Mask([F(1, 500)] * 1000, -500))
+    assert r["sum_rules"] and r["continuity"] == 0 and r["generation_degree"] == 0
+    # independent: a^(1) = z (2/500)(1 + z^2 + ... + z^998); two-step symbol by numpy integer convolution
+    b = np.zeros(999, dtype=np.int64)
+    b[::2] = 2                                   # times 1/500
+    b2 = np.zeros(2 * 998 + 1, dtype=np.int64)
+    b2[::2] = b                                  # b(z^2)
+    prod = np.convolve(b, b2)                    # times 1/500^2; first index 1 + 2 = 3 (odd shift)
+    sums = [np.abs(prod[(r0 - 3) % 4::4]).sum() for r0 in range(4)]
+    assert F(int(max(sums)), 500 ** 2 * 4) == F(1, 2)
+    assert (proof(r, 0)["L"], proof(r, 0)["norm"]) == (2, "1/2")

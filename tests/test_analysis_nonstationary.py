@@ -52,7 +52,7 @@ def test_per_level_reports_for_synthetic_scheme():
     d = r.to_dict()
     assert [lv["level"] for lv in d["levels"]] == [0, 1, 2]
     assert d["asymptotic_equivalence"]["rate"] == pytest.approx(0.25)
-    json.dumps(d)
+    json.dumps(d, allow_nan=False)
 
 
 def _eta0_raw(h):
@@ -125,3 +125,12 @@ def test_cli_analyze(cli):
     assert r.returncode == 1 and "diverges" in r.stderr
     r = cli("analyze", "dlg", "--max-L", "0")
     assert r.returncode == 1 and "max_L must be an integer between 1 and 12" in r.stderr
+
+
+def test_siddiqi_younis_report_is_strict_json():
+    try:
+        r = subdiv.analyze("siddiqi-younis")
+    except subdiv.UnknownSchemeError:
+        pytest.skip("siddiqi-younis not registered")
+    json.dumps(r.to_dict(), allow_nan=False)
+    assert r.asymptotic["estimate"] is None and not r.asymptotic["summable"]   # m = 4 with rate 1/4

@@ -59,7 +59,7 @@ def holder_bounds(a: Laurent, L: int = 6) -> dict:
         return {"lower": None, "upper": None, "N": 0, "L": L, "arithmetic": "float",
                 "note": "a(-1) != 0: no convergence, no Hoelder exponent"}
     best = min(float(v) ** (1.0 / k) for k, v in step_norms(r, L)) if r.coeffs else 0.0
-    lower = N - math.log2(best) if best > 0 else math.inf
+    lower = N - math.log2(best) if best > 0 else None
     K = max(len(r.coeffs) - 1, 1)
     rf = [float(c) for c in r.coeffs]
 
@@ -77,7 +77,7 @@ def holder_bounds(a: Laurent, L: int = 6) -> dict:
             for e in word:
                 M = M @ T[e]
             rho = max(rho, float(np.max(np.abs(np.linalg.eigvals(M)))) ** (1.0 / length))
-    upper = N - math.log2(rho) if rho > 0 else math.inf
+    upper = N - math.log2(rho) if rho > 0 else None
     return {"lower": lower, "upper": upper, "N": N, "L": L, "arithmetic": "float",
             "note": "alpha >= N - log2 ||S_r^L||^(1/L) (norm exact, then rounded); "
                     "alpha <= N - log2 max spectral radius of products of length <= L (float eigenvalues)"}

@@ -48,7 +48,8 @@ def asymptotic_equivalence(scheme, stationary_mask, m: int, levels: int = 12) ->
     dict
         ``norms`` (e_k), ``terms`` (2^{mk} e_k), ``partial_sum``, ``rate``
         (observed e_{k+1}/e_k), ``order`` (-log2 rate), ``summable``
-        (2^m rate < 1) and ``estimate`` (partial sum plus a geometric tail).
+        (2^m rate < 1) and ``estimate`` (partial sum plus a geometric tail;
+        None when the series diverges).
 
     Examples
     --------
@@ -78,9 +79,9 @@ def asymptotic_equivalence(scheme, stationary_mask, m: int, levels: int = 12) ->
     partial = sum(terms)
     # Within 1e-3 of 1 the terms do not visibly decay: report that as not summable.
     summable = q < 1 - 1e-3
-    estimate = partial + (terms[-1] * q / (1 - q) if summable else math.inf)
+    estimate = partial + terms[-1] * q / (1 - q) if summable else None  # None: diverges (JSON has no inf)
     return {"m": m, "levels": levels, "same_support": same_support, "norms": norms, "terms": terms,
-            "partial_sum": partial, "rate": rate, "order": (-math.log2(rate) if rate > 0 else math.inf),
+            "partial_sum": partial, "rate": rate, "order": (-math.log2(rate) if rate > 0 else None),
             "summable": summable, "estimate": estimate, "arithmetic": "float",
             "note": f"terms behave like (2^{m} * {rate:.6g})^k = {q:.6g}^k"}
 

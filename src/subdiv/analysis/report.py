@@ -151,8 +151,15 @@ def _analyze_exact(mask: Mask, max_L: int) -> dict:
              reproduction_degree=rep, tau=_s(t), reproduction_degree_engine=rep_engine,
              holder=holder_bounds(a) if cont >= 0 else None,
              limit_position=_stencil_json(pos), limit_tangent=_stencil_json(tan), notes=notes)
-    if cont < 0 and proofs and proofs[0].mask is not None:
-        notes.append("the sufficient test did not prove convergence; this is not a proof of divergence")
+    if cont < 0:
+        from .divergence import divergence_witness
+
+        why = divergence_witness(mask)
+        if why is not None:
+            d["converges"] = False
+            notes.append(f"the scheme does not converge: {why} (a necessary condition fails)")
+        else:
+            notes.append("the sufficient test did not prove convergence; this is not a proof of divergence")
     return d
 
 

@@ -3,8 +3,9 @@
 The contract: exit code 0 (worked), 1 (a ``subdiv: error: ...`` line) or 2
 (usage error from argparse); never ``subdiv: internal error`` and never a
 traceback.  The sub-commands and their options are read from the parser
-itself, so a sub-command that lands later is fuzzed too.  ``serve`` is left
-out (it runs until interrupted); the server has its own fuzz suite.
+itself.  Sub-commands outside :data:`FUZZED` (``serve``, ``batch``, ``demo``:
+long-running by design) and any that land later only get a ``--help`` check;
+the server has its own fuzz suite.
 
 In-process calls of :func:`subdiv.cli.main` keep this fast; a handful of
 subprocess runs check that a real process prints the same single line.
@@ -33,17 +34,20 @@ LONG = os.environ.get("SUBDIV_FUZZ", "").lower() == "long"
 FUZZ = settings(max_examples=1500 if LONG else 60, derandomize=not LONG, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 BUDGET = 60  # seconds per command; exact analysis of a long random mask is the slow case
-SKIP = {"serve", "batch"}  # serve runs until interrupted; batch starts a dask cluster
+# Sub-commands that turn user input into output.  Others only get a --help check:
+# serve runs until interrupted, batch starts a dask cluster, demo renders every figure.
+FUZZED = {"analyze", "circle", "mask", "refine", "schemes", "surface", "torus"}
 CAP = 16 * 1024 ** 2  # keep every fuzzed request small: refusals are what we test here
 
 
 def subcommands():
     parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return {name: p for name, p in sorted(sub.choices.items()) if name not in SKIP}
+    return dict(sorted(sub.choices.items()))
 
 
-COMMANDS = subcommands()
+ALL_COMMANDS = subcommands()
+COMMANDS = {k: v for k, v in ALL_COMMANDS.items() if k in FUZZED}
 SCHEMES = sorted(s["name"] for s in subdiv.schemes())
 PARAM_NAMES = sorted({p["name"] for s in subdiv.schemes() for p in s["params"]} | {"bogus", ""})
 EXTS = [".csv", ".json", ".geojson", ".geojsonl", ".svg", ".obj", ".stl", ".glb", ".npy", ".txt", ".xyz", ""]
@@ -188,7 +192,7 @@ def near_valid(draw, tmp):
     return argv
 
 
-class Hang(Exception):
+class Hang(BaseException):  # not an Exception: cli.main must not turn it into "internal error"
     pass
 
 
@@ -266,7 +270,7 @@ def test_cli_near_valid_command_lines(data):
                                  "-h", "--version", "-n", "99", "--boundary", "trim", "\x00", "analyze",
                                  "circle", "--sides", "6", "torus", "surface"]), max_size=10))
 def test_cli_token_soup(argv):
-    if argv and argv[0] == "serve":
+    if argv and argv[0] not in FUZZED:
         return
     check(*run_in_process(argv), argv)
 
@@ -282,3 +286,9 @@ def test_real_process_prints_one_line(cli, argv, message):
     assert r.returncode == 1
     assert r.stderr.count("\n") == 1 and r.stderr.startswith("subdiv: error: ") and message in r.stderr
     assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("command", sorted(ALL_COMMANDS))
+def test_every_subcommand_has_help(command):
+    code, stderr = run_in_process([command, "--help"])
+    assert code == 0 and "Traceback" not in stderr

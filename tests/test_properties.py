@@ -311,3 +311,51 @@ def test_output_count_matches_refine(setup, data):
     assert len(got) == output_count(len(P), s, levels, closed, boundary)
     if closed:
         assert len(got) == len(P) * 2 ** levels
+
+
+# -- fast engine against the reference kernel --------------------------------------------
+def reference_refine(s, P, levels, closed, boundary):
+    from subdiv.engine import reference, steps_for
+
+    mode = "closed" if closed else (boundary or "reflect")
+    return reference.refine(np.asarray(P, dtype=float).reshape(len(P), -1), steps_for(s, levels), mode)
+
+
+@st.composite
+def long_setups(draw):
+    """Like setups, but also long curves and up to 9 levels (several fused stages)."""
+    s = draw(schemes())
+    levels = draw(st.integers(0, 9))
+    mode = draw(st.sampled_from(["closed", "reflect", "trim"]))
+    closed = mode == "closed"
+    boundary = None if closed else mode
+    need = min_points(s, levels, closed, boundary) if levels else 1
+    n = draw(st.one_of(st.integers(need, need + 5), st.integers(need, need + 200)))
+    assume(n * 2 ** levels <= 60_000)
+    d = draw(st.integers(1, 3))
+    rng = np.random.default_rng(draw(st.integers(0, 2 ** 32 - 1)))
+    return s, rng.normal(size=(n, d)) * 10, levels, closed, boundary
+
+
+@PROPS
+@given(long_setups())
+def test_engine_agrees_with_reference_kernel(setup):
+    s, P, levels, closed, boundary = setup
+    got = s.refine(P, levels, closed=closed, boundary=boundary)
+    want = reference_refine(s, P, levels, closed, boundary) if levels else P
+    assert got.shape == want.shape
+    assert close(got, want, scale=float(np.abs(P).max()))
+
+
+@PROPS
+@given(schemes(), st.lists(st.integers(0, 40), min_size=1, max_size=6), st.integers(0, 4),
+       st.sampled_from(["closed", "reflect", "trim"]), st.integers(0, 2 ** 32 - 1))
+def test_refine_many_equals_one_by_one(s, extra, levels, mode, seed):
+    closed = mode == "closed"
+    boundary = None if closed else mode
+    need = min_points(s, levels, closed, boundary) if levels else 1
+    rng = np.random.default_rng(seed)
+    curves = [rng.normal(size=(need + k, 2)) for k in extra]
+    many = s.refine_many(curves, levels, closed=closed, boundary=boundary)
+    for c, m in zip(curves, many):
+        assert close(m, reference_refine(s, c, levels, closed, boundary) if levels else c, scale=5)

@@ -15,7 +15,8 @@ from subdiv.report import demo as demo_mod
 FIGURES = ["seed000_figure1", "seed000_figure2", "seed000_figure3", "seed000_figure4", "curvature",
            "curvature_combs", "regions_tan", "seed001_figure1", "seed001_figure2"]
 TABLES = ["Continuity proofs", "Polynomial generation / reproduction", "Parameter regions",
-          "Shape-preservation checks", "The bounds", "Probe:", "Closeness", "Conic Table 1"]
+          "Shape-preservation checks", "The bounds", "Probe:", "Closeness", "Conic Table 1",
+          "Conic reproduction"]
 
 
 @pytest.fixture(scope="module")

@@ -224,6 +224,18 @@ def _seed001(doc: Document, out: str) -> None:
                 f"{r['paper_error_vs_exact']:.1e}", f"{r['computed']:.15f}", f"{r['computed_error']:.1e}",
                 f"{r['after3']:.6f}", f"{r['after3_error']:.1e}"] for r in rows],
               "Conic Table 1: the paper's printed values next to ours (hexagon, alpha = pi/6)")
+    try:
+        from ..conics import reproduction_errors
+    except ImportError as exc:
+        doc.unavailable("conic reproduction errors", f"subdiv.conics cannot be imported ({exc})")
+    else:
+        rows = reproduction_errors(6, 8, semi_axes=(1.6, 0.9), rotation=math.pi / 6)
+        doc.table(["level", "points", "radius spread", "off the predicted circle", "centre drift",
+                   "distance to the limit"],
+                  [[r["level"], r["points"], f"{r['spread']:.1e}", f"{r['off_level_circle']:.1e}",
+                    f"{r['centre_drift']:.1e}", f"{r['to_limit']:.1e}"] for r in rows],
+                  "Conic reproduction: hexagon designed for the ellipse with semi-axes 1.6, 0.9 rotated 30 deg "
+                  "(distances in units of the unit circle after undoing the affine map)")
     seed001.figure1(out)
     seed001.figure2(out)
     doc.figure("seed001_figure1.png", "Seed 001 Figure 1: circle and ellipse from a hexagon.")

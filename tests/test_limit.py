@@ -118,3 +118,20 @@ def test_basic_limit_function_matches_evaluate_and_sums_to_one():
         s = subdiv.scheme(name)
         ones = evaluate(np.ones(n), s, t + 20)
         assert np.abs(ones - 1).max() < 1e-12
+
+
+def test_cli_limit(cli, tmp_path):
+    f = tmp_path / "sq.csv"
+    f.write_text("x,y\n0,0\n6,0\n6,6\n0,6\n")
+    r = cli("limit", "bspline", "--points", str(f), "--t", "0", "1/2", "--tangent", "--json")
+    assert r.returncode == 0, r.stderr
+    import json
+
+    d = json.loads(r.stdout)
+    # (p_-1 + 4 p_0 + p_1)/6 and (p_1 - p_-1)/2 on the square
+    assert d[0]["point"] == [1.0, 1.0] and d[0]["tangent"] == [3.0, -3.0]
+    assert d[1]["point"] == [3.0, 0.25]
+    r = cli("limit", "dlg", "--points", str(f), "--t", "1/3")
+    assert r.returncode == 0 and r.stdout.startswith("t=1/3: ")
+    r = cli("limit", "dlg", "--points", str(f), "--t", "0.5", "--open")
+    assert r.returncode == 1 and "needs control points" in r.stderr

@@ -135,3 +135,11 @@ def test_cli_limit(cli, tmp_path):
     assert r.returncode == 0 and r.stdout.startswith("t=1/3: ")
     r = cli("limit", "dlg", "--points", str(f), "--t", "0.5", "--open")
     assert r.returncode == 1 and "needs control points" in r.stderr
+
+
+def test_large_parameters_many_levels():
+    # t = 1500.1 as a float needs ~43 dyadic levels; indices reach 2^43 * 1500 (beyond int64 products)
+    rng = np.random.default_rng(5)
+    p = rng.normal(size=(2000, 2))
+    t = np.array([1500.1, 1999.9, 3.3])
+    assert np.abs(evaluate(p, "bspline", t) - cubic_bspline_curve(p, t)[0]).max() < 1e-12

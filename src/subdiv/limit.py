@@ -149,7 +149,8 @@ def evaluate(points, scheme, t, closed: bool = True, derivative: bool = False):
     q = np.arange(W)[None, :]
     M = {dl: np.vectorize(coef)(dl + r - 2 * q) for dl in (end - 1, end)}
     for k in range(1, K + 1):
-        delta = np.array(lo[k], dtype=np.int64) - 2 * np.array(lo[k - 1], dtype=np.int64)
+        # Python ints: lo[k] reaches 2^K * t, beyond int64 for large K and t.
+        delta = np.array([x - 2 * y for x, y in zip(lo[k], lo[k - 1])])
         Ms = np.where(delta[:, None, None] == end, M[end][None], M[end - 1][None])
         X = np.einsum("mrq,mqd->mrd", Ms, X)
     val = np.einsum("r,mrd->md", stencils[0], X)

@@ -89,6 +89,12 @@ class Report:
             lines.append(f"| C^{p['order']} | {mtxt} | {p['L'] if p['L'] else '-'} | "
                          f"{p['norm'] if p['norm'] is not None else '-'} | "
                          f"{'proven' if p['passed'] else p['reason']} |")
+        if self.levels:
+            lines += ["", "### Levels (each mask on its own)", "",
+                      "| level | sum rules | generation degree | C^k of the level mask |", "|---|---|---|---|"]
+            for lv in self.levels:
+                lines.append(f"| {lv['level']} | {'yes' if lv['sum_rules'] else 'no'} | "
+                             f"{lv['generation_degree']} | {lv['continuity']} |")
         for n in d["notes"]:
             lines += ["", f"- {n}"]
         if self.asymptotic is not None:

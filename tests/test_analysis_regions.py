@@ -96,3 +96,14 @@ def test_region_json_and_plots(tmp_path):
     assert len(paths) == 6
     for p in paths:
         assert (tmp_path / p.split("/")[-1]).stat().st_size > 1000
+
+
+def test_region_norm_expression_and_grid():
+    r = region_1d("tan", 3, ("u", "v"), line={"u": "1 - v"})
+    v = sp.Symbol("v")
+    for val in (F(0), F(1, 3), F(2)):
+        assert F(str(r.norm.subs(v, sp.Rational(val.numerator, val.denominator)))) == \
+            l1_norm("tan", 3, u=1 - val, v=val)
+    p = region_2d("tan", 1)
+    xs, ys = [F(0), F(1), F(2)], [F(0), F(1)]
+    assert p.grid(xs, ys) == [[l1_norm("tan", 1, u=x, v=y) < 1 for x in xs] for y in ys]

@@ -107,7 +107,7 @@ class Region:
     vertices: list | None = None    # polygon vertices (exact), counter-clockwise, in the clip box
     edges: list | None = None       # SymPy strict inequalities of the edges
     box: tuple | None = None
-    norm: object = None             # the SymPy expression of 2 ||S_{n+1}/2|| pieces
+    norm: object = None             # SymPy expression of ||S_{n+1}/2||_inf in the free variables
 
     def to_dict(self) -> dict:
         s = (lambda x: None if x is None else str(x))
@@ -116,7 +116,14 @@ class Region:
                 "substitution": {str(k): str(v) for k, v in self.substitution.items()},
                 "kind": self.kind, "interval": None if self.interval is None else [s(x) for x in self.interval],
                 "vertices": None if self.vertices is None else [[str(x), str(y)] for x, y in self.vertices],
-                "edges": self.edges, "box": None if self.box is None else [s(x) for x in self.box]}
+                "edges": self.edges, "box": None if self.box is None else [s(x) for x in self.box],
+                "norm": s(self.norm)}
+
+    def grid(self, xs, ys=None):
+        """Exact membership on a grid: a list of booleans (1-D) or rows ``[y][x]`` (2-D)."""
+        if ys is None:
+            return [self.contains(x) for x in xs]
+        return [[self.contains(x, y) for x in xs] for y in ys]
 
     def contains(self, *point) -> bool:
         """Exact membership of a point of the free variables (strict)."""
@@ -130,6 +137,14 @@ class Region:
             return (lo is None or t > lo) and (hi is None or t < hi)
         x, y = (Fraction(p) for p in point)
         return all(c0 + cx * x + cy * y < 2 for c0, cx, cy in self._halfplanes)
+
+
+def _norm_expr(b: Laurent):
+    """``||S_b/2||_inf`` as a SymPy expression: half the max of the two sums of |affine| pieces."""
+    import sympy as sp
+
+    sums = [sp.Add(*[sp.Abs(c) for i, c in b.items() if i % 2 == e]) for e in (0, 1)]
+    return sp.Max(*sums) / 2
 
 
 def _parity_pieces(b: Laurent, var_syms):
@@ -210,13 +225,13 @@ def region_1d(name: str, order: int, params=("w",), line=None):
     even, odd = _parity_pieces(b, free)
     ivs = [_interval_sum_abs_lt([(c, d[0]) for c, d in p]) for p in (even, odd)]
     if "empty" in ivs:
-        return Region(order, (str(free[0]),), eqs, subs, "empty")
+        return Region(order, (str(free[0]),), eqs, subs, "empty", norm=_norm_expr(b))
     los = [x for x, _ in ivs if x is not None]
     his = [y for _, y in ivs if y is not None]
     lo, hi = (max(los) if los else None), (min(his) if his else None)
     if lo is not None and hi is not None and lo >= hi:
-        return Region(order, (str(free[0]),), eqs, subs, "empty")
-    return Region(order, (str(free[0]),), eqs, subs, "interval", interval=(lo, hi))
+        return Region(order, (str(free[0]),), eqs, subs, "empty", norm=_norm_expr(b))
+    return Region(order, (str(free[0]),), eqs, subs, "interval", interval=(lo, hi), norm=_norm_expr(b))
 
 
 def _clip(poly, c0, cx, cy):
@@ -283,7 +298,7 @@ def region_2d(name: str = "tan", order: int = 0, params=("u", "v"), box=(-4, 4, 
         if not poly:
             break
     if len(poly) < 3:
-        reg = Region(order, tuple(params), eqs, {}, "empty", box=tuple(box))
+        reg = Region(order, tuple(params), eqs, {}, "empty", box=tuple(box), norm=_norm_expr(b))
         reg._halfplanes = halfplanes
         return reg
     u, v = syms
@@ -294,6 +309,7 @@ def region_2d(name: str = "tan", order: int = 0, params=("u", "v"), box=(-4, 4, 
             edges.append(str(sp.Lt(sp.Rational(h[0].numerator, h[0].denominator)
                                    + sp.Rational(h[1].numerator, h[1].denominator) * u
                                    + sp.Rational(h[2].numerator, h[2].denominator) * v, 2)))
-    reg = Region(order, tuple(params), eqs, {}, "polygon", vertices=poly, edges=edges, box=tuple(box))
+    reg = Region(order, tuple(params), eqs, {}, "polygon", vertices=poly, edges=edges, box=tuple(box),
+                 norm=_norm_expr(b))
     reg._halfplanes = halfplanes
     return reg

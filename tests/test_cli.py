@@ -137,3 +137,18 @@ def test_existing_output_survives_failure(cli, tmp_path):
     r = cli("refine", src, "-o", out, "--scheme", "dlg", "--levels", "99")
     assert r.returncode != 0
     assert out.read_text() == "keep me\n"
+
+
+def test_output_file_permissions_follow_umask(tmp_path):
+    import os
+    import stat
+
+    from subdiv.io import write_text_atomic
+
+    target = tmp_path / "x.csv"
+    old = os.umask(0o022)
+    try:
+        write_text_atomic(str(target), "1,2\n")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(target.stat().st_mode) == 0o644

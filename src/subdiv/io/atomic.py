@@ -7,6 +7,12 @@ import sys
 import tempfile
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_text_atomic(path: str, text: str | bytes) -> None:
     """Write ``text`` to ``path`` (``"-"`` is stdout) all at once.
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import subdiv
-from subdiv.errors import LevelsError, ResourceLimitError
+from subdiv.errors import LevelsError, ParameterError, ResourceLimitError
 from subdiv.limits import DEFAULT_MAX_OUTPUT_BYTES, check_output_size, max_output_bytes, set_max_output_bytes
 
 
@@ -151,3 +151,9 @@ def test_refine_many_states_points_and_dimension():
     set_max_output_bytes(3 * 16 * 2 * 8 - 1)
     with pytest.raises(ResourceLimitError, match="48 points of dimension 2"):
         subdiv.scheme("dlg").refine_many([np.zeros((4, 2))] * 3, 2)
+
+
+@pytest.mark.parametrize("value", [0, -1, 1.5, True, "1000"])
+def test_set_max_output_bytes_rejects_non_positive_ints(value):
+    with pytest.raises(ParameterError, match=f"cap must be a positive integer number of bytes, got {re.escape(repr(value))}"):
+        set_max_output_bytes(value)

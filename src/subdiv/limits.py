@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import os
 
-from .errors import ResourceLimitError
+from .errors import ParameterError, ResourceLimitError
 
 __all__ = ["DEFAULT_MAX_OUTPUT_BYTES", "max_output_bytes", "set_max_output_bytes", "check_output_size"]
 
@@ -41,7 +41,7 @@ def set_max_output_bytes(value: int | None) -> None:
     """Set the cap for this process (``None`` restores the default)."""
     global _override
     if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value <= 0):
-        raise ValueError(f"cap must be a positive integer number of bytes, got {value!r}")
+        raise ParameterError(f"cap must be a positive integer number of bytes, got {value!r}")
     _override = value
 
 

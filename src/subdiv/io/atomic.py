@@ -8,7 +8,15 @@ import tempfile
 
 
 def _umask() -> int:
-    mask = os.umask(0)
+    # Reading it from /proc avoids the process-wide umask(0) window that would race other threads.
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
     os.umask(mask)
     return mask
 

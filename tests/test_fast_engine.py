@@ -294,3 +294,78 @@ def test_kernel_checks_its_arguments():
         fast._kernel.polyphase(X.astype(np.float32), 2, t.interleaved(2), t.P, np.array([[0, 1, 0]], np.int64), out)
     with pytest.raises(ValueError, match="W must have shape"):
         fast._kernel.polyphase(X, 2, t.interleaved(1), t.P, np.array([[0, 1, 0]], np.int64), out)
+
+
+# --- limit evaluation ------------------------------------------------------------------------
+
+from subdiv.engine import limit_points  # noqa: E402
+from subdiv import ParameterError  # noqa: E402
+
+
+def test_limit_of_bsplines_matches_closed_forms():
+    P = np.random.default_rng(20).normal(size=(9, 2))
+    j = np.arange(9)
+    m, p = (j - 1) % 9, (j + 1) % 9
+    v, t = limit_points(P, subdiv.scheme("bspline"), j, derivative=True)
+    np.testing.assert_allclose(v, (P[m] + 4 * P + P[p]) / 6, atol=TOL)
+    np.testing.assert_allclose(t, (P[p] - P[m]) / 2, atol=TOL)
+    v, t = limit_points(P, subdiv.scheme("bspline"), j + 0.5, derivative=True)
+    pp = (j + 2) % 9
+    np.testing.assert_allclose(v, (P[m] + 23 * P + 23 * P[p] + P[pp]) / 48, atol=TOL)
+    np.testing.assert_allclose(t, (-P[m] - 5 * P + 5 * P[p] + P[pp]) / 8, atol=TOL)
+    # Chaikin (quadratic B-spline; dual): the middle of segment j is at t = j
+    v, t = limit_points(P, subdiv.scheme("chaikin"), j, derivative=True)
+    np.testing.assert_allclose(v, (P[m] + 6 * P + P[p]) / 8, atol=TOL)
+    np.testing.assert_allclose(t, (P[p] - P[m]) / 2, atol=TOL)
+
+
+def test_limit_of_interpolatory_scheme_is_the_refined_point():
+    P = np.random.default_rng(21).normal(size=(7, 3))
+    s = subdiv.scheme("dlg")
+    ts = np.arange(7 * 16) / 16
+    np.testing.assert_allclose(limit_points(P, s, ts), s.refine(P, 4), rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize("name", ["tan4", "tan", "cao-tan", "dfh", "siddiqi-ahmad", "chaikin", "bspline", "dlg"])
+def test_limit_is_invariant_under_refinement(name):
+    """The limit of the refined polygon at the same curve point equals the original's (exactly)."""
+    s = subdiv.scheme(name)
+    P = np.random.default_rng(22).normal(size=(8, 2))
+    ts = np.array([0, 0.25, 1.5, 3.125, 7.9375, 5 + 2 ** -20])
+    v, tg = limit_points(P, s, ts, derivative=True)
+    for k in (1, 3):
+        Q = s.refine(P, k)
+        c = F(s.mask().start + s.mask().end, 2) * (2 ** k - 1)   # level-k position of t: t 2^k + C_k
+        vk, tk = limit_points(Q, s, [F(t) * 2 ** k + c for t in ts.tolist()], derivative=True)
+        np.testing.assert_allclose(vk, v, rtol=0, atol=TOL)
+        # tangents come from level-K differences: rounding grows like eps 2^K (K = 20 here)
+        np.testing.assert_allclose(tk[:-1] * 2 ** k, tg[:-1], rtol=0, atol=1e-11)
+        np.testing.assert_allclose(tk[-1] * 2 ** k, tg[-1], rtol=0, atol=1e-16 * 2 ** 24)
+
+
+def test_limit_agrees_with_deep_refinement():
+    s = subdiv.scheme("tan4")
+    P = np.random.default_rng(23).normal(size=(6, 2))
+    L = 14
+    R = s.refine(P, L)
+    ts = np.array([0.5, 2.75, 4.0])
+    i = (ts * 2 ** L + (s.mask().start + s.mask().end) / 2 * (2 ** L - 1)).astype(int)  # dual: between i, i+1
+    approx = (R[i] + R[i + 1]) / 2
+    assert np.abs(limit_points(P, s, ts) - approx).max() < 1e-8   # O(4^-L) discretisation of the oracle
+
+
+def test_limit_errors():
+    s = subdiv.scheme("tan4")
+    P = np.zeros((8, 2))
+    with pytest.raises(ParameterError, match=r"parameter .* is not dyadic with at most 40 binary digits"):
+        limit_points(P, s, [F(1, 3)])
+    with pytest.raises(ParameterError, match="not finite"):
+        limit_points(P, s, [np.nan])
+    with pytest.raises(ParameterError, match="needs a stationary scheme"):
+        limit_points(P, _nonstationary_dlg(), [0])
+    with pytest.raises(PointsError, match="too few points: limit evaluation"):
+        limit_points(P[:3], s, [0])
+    with pytest.raises(ParameterError, match="no simple subdominant eigenvalue 1/2"):
+        limit_points(P, subdiv.scheme("bspline", degree=1), [0], derivative=True)
+    with pytest.raises(ParameterError, match="does not converge"):
+        limit_points(P, subdiv.scheme("custom", coeffs=["1/2", "1", "1", "1/2"], start=-1), [0])

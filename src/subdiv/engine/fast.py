@@ -14,7 +14,8 @@ to have an interior use the same trick on the whole curve.
 All functions here trust their input: :mod:`subdiv.engine` validates once.
 Curves are passed packed, one flat ``(rows, d)`` buffer plus start rows and
 lengths, so a batch of 100 000 polylines costs a handful of numpy calls and
-kernel calls, not a Python loop.
+one kernel call (:func:`_program`) that writes every output row once, in
+address order, not a Python loop.
 """
 
 from __future__ import annotations
@@ -68,13 +69,6 @@ def _starts(counts: np.ndarray) -> np.ndarray:
     s = np.zeros(len(counts), dtype=np.int64)
     np.cumsum(counts[:-1], out=s[1:])
     return s
-
-
-def _ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
-    """Concatenation of ``arange(s, s + c)`` for every pair, without a Python loop."""
-    total = int(counts.sum())
-    base = np.repeat(starts - _starts(counts), counts)
-    return base + np.arange(total)
 
 
 def _segs(xb, nq, orow) -> np.ndarray:

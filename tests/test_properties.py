@@ -37,7 +37,7 @@ def small_fraction(lo, hi, den=16):
 # registered scheme (one that lands later) is exercised with its defaults.
 PARAMS = {
     "tan": st.fixed_dictionaries({"u": small_fraction(-1, 2), "v": small_fraction(-1, 2)}),
-    "dlg": st.fixed_dictionaries({"w": small_fraction(-1, 1, den=64).filter(lambda w: abs(w) <= F(1, 4))}),
+    "dlg": st.fixed_dictionaries({"w": st.integers(-16, 16).map(lambda k: F(k, 64))}),  # |w| <= 1/4
     "bspline": st.fixed_dictionaries({"degree": st.integers(0, 9)}),
     # normalised weights up to (below) the positivity limit ~0.4005 pi, raw
     # weights below pi/4 (SPEC section 3); raw mode does not sum to 1.

@@ -117,3 +117,23 @@ def test_corpus_entry(path, tmp_path, request):
 
 def test_corpus_is_not_empty():
     assert len(ENTRIES) >= 10
+
+
+def test_error_catalogue_names_every_error_type():
+    import importlib
+
+    for mod in ("subdiv.gis.errors", "subdiv.web.api"):
+        try:
+            importlib.import_module(mod)
+        except ImportError:
+            pass
+    seen, todo = set(), [SubdivError]
+    while todo:
+        cls = todo.pop()
+        if cls.__module__.startswith("subdiv"):  # not classes that tests define
+            seen.add(cls.__name__)
+        todo.extend(cls.__subclasses__())
+    assert {"ParameterError", "ResourceLimitError", "FormatError"} <= seen
+    table = (Path(__file__).resolve().parents[1] / "docs" / "errors.md").read_text().split("## Every message")[0]
+    missing = sorted(name for name in seen if f"`{name}`" not in table)
+    assert not missing, f"docs/errors.md does not describe {missing}"

@@ -14,6 +14,7 @@ import json
 import math
 import os
 import re
+import tracemalloc
 import urllib.error
 import urllib.request
 import warnings
@@ -79,6 +80,21 @@ def run_entry(e, tmp_path, request):
             s = subdiv.scheme(e["scheme"], **e["params"])
             out = s.refine(np.array(e["points"], dtype=float), e["levels"])
             assert np.isfinite(out).all()
+        elif surface == "grid_npy_header":
+            from subdiv.surface.files import read_grid
+
+            header = repr({"descr": e["descr"], "fortran_order": False, "shape": tuple(e["shape"])}).encode()
+            header += b" " * (-(len(header) + 11) % 64) + b"\n"
+            path = tmp_path / "grid.npy"
+            path.write_bytes(b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header)
+            # Where the allocation succeeds (overcommit) it is still a bug: trace it.
+            tracemalloc.start()
+            try:
+                read_grid(str(path))
+            finally:
+                peak = tracemalloc.get_traced_memory()[1]
+                tracemalloc.stop()
+                assert peak < 64 * 1024 ** 2, f"allocated {peak / 1024 ** 3:.1f} GiB for a 128-byte file"
         elif surface == "cli":
             for name, content in e.get("files", {}).items():
                 if name.endswith("/"):

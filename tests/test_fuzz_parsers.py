@@ -229,3 +229,48 @@ def test_csv_and_json_round_trip_exactly(rows):
         fmt = FORMATS[ext]
         doc = fmt.read(fmt.write(subdiv.io.Document([arr], [None]), [arr], {}), "x" + ext)
         assert np.array_equal(doc.curves[0], arr)
+
+
+# -- surface control grids (.json / .npy) -------------------------------------------------
+def npy_bytes(draw):
+    import io as _io
+
+    kind = draw(st.sampled_from(["array", "header", "bytes"]))
+    if kind == "bytes":
+        return draw(st.binary(max_size=200))
+    if kind == "header":  # a valid magic and a header that promises more than follows
+        shape = draw(st.lists(st.integers(0, 10 ** 9), max_size=4))
+        # corpus npy_header_promises_huge_array (open): numpy allocates what the header
+        # promises before reading, so keep the promise small here.
+        assume(math.prod(shape) <= 2 ** 22)
+        descr = draw(st.sampled_from(["<f8", "<i4", "|b1", "<c16", "|O", "<U3", "bogus"]))
+        header = repr({"descr": descr, "fortran_order": draw(st.booleans()), "shape": tuple(shape)})
+        header = header.encode() + b" " * (-(len(header) + 11) % 64) + b"\n"
+        return b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header + draw(st.binary(max_size=64))
+    dtype = draw(st.sampled_from(["f8", "f4", "i8", "u1", "bool", "c16", "U2"]))
+    shape = draw(st.lists(st.integers(0, 5), min_size=1, max_size=4))
+    arr = np.zeros(shape, dtype=dtype)
+    if dtype in ("f8", "f4") and arr.size:
+        with np.errstate(over="ignore"):  # 1e300 becomes inf in float32, which is the point
+            arr.flat[draw(st.integers(0, arr.size - 1))] = draw(st.sampled_from([np.nan, np.inf, 1e300, 2.0]))
+    buf = _io.BytesIO()
+    np.save(buf, arr)
+    return buf.getvalue()
+
+
+@FUZZ
+@given(st.data())
+def test_surface_grid_files_work_or_say_why(data):
+    import tempfile
+
+    files = pytest.importorskip("subdiv.surface.files")
+    ext = data.draw(st.sampled_from([".npy", ".json"]))
+    payload = npy_bytes(data.draw) if ext == ".npy" else data.draw(file_texts).encode("utf-8", "surrogatepass")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "grid" + ext)
+        with open(path, "wb") as fh:
+            fh.write(payload)
+        status, grid = attempt(files.read_grid, path)
+    if status == "ok":
+        grid = np.asarray(grid)
+        assert grid.ndim == 3 and grid.dtype == np.float64 and np.isfinite(grid).all()

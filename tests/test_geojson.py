@@ -229,3 +229,10 @@ def test_coverage_needs_polygons(cli, tmp_path):
     p.write_text(json.dumps({"type": "LineString", "coordinates": LINE}))
     r = cli("refine", p, "-o", tmp_path / "o.geojson", "--scheme", "tan4", "--levels", "1", "--coverage")
     assert r.returncode == 1 and "--coverage needs Polygon or MultiPolygon features; feature 0 is LineString" in r.stderr
+
+
+def test_integer_with_too_many_digits_is_malformed_json(tmp_path):
+    p = tmp_path / "big.geojson"
+    p.write_text('{"type": "LineString", "coordinates": [[' + "9" * 5000 + ', 1], [0, 0]]}')
+    with pytest.raises(FormatError, match="big.geojson: malformed JSON: Exceeds the limit"):
+        read_document(str(p))

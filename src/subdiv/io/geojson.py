@@ -186,6 +186,8 @@ def parse_json(text: str, name: str):
         raise FormatError(f"{name}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from exc
     except RecursionError:
         raise FormatError(f"{name}: malformed JSON: nested too deeply") from None
+    except ValueError as exc:  # e.g. Python's 4300-digit limit on integers
+        raise FormatError(f"{name}: malformed JSON: {exc}") from None
 
 
 def _collector(curves, closed, where):

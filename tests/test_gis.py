@@ -283,3 +283,13 @@ def test_vertices_target_by_hand():
     assert len(both.coords) == 33  # 0.4 needs 10/2^L <= 0.4: L = 5 as well
     with pytest.raises(ParameterError, match="vertices must be a positive integer, got 2.5"):
         smooth(LineString([(0, 0), (10, 0)]), vertices=2.5)
+
+
+def test_huge_coordinates_are_refused_not_returned_as_nan():
+    from subdiv.errors import PointsError
+
+    huge = [(0, 0), (1e308, 0), (1e308, 1e308), (-1e308, 1e308)]
+    with pytest.raises(PointsError, match="area overflows float64"):
+        smooth(LinearRing(huge), "dlg", levels=2, preserve_area=True)
+    with pytest.raises(PointsError, match="smoothed coordinates overflow float64"):
+        smooth_coords([(0, 0), (1.7e308, 0), (1.7e308, 1.7e308), (0, 1.7e308)], "dlg", levels=1, closed=True)

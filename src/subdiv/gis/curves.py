@@ -20,7 +20,7 @@ import numbers
 import numpy as np
 
 from ..engine import min_points
-from ..errors import ParameterError
+from ..errors import ParameterError, PointsError
 from ..scheme import Scheme
 from .clean import clean
 from .corners import corner_indices
@@ -129,6 +129,8 @@ def restore_area(R, target: float, fixed=()):
     b = 0.5 * (_cross(xy, qn) + _cross(q, pn)).sum()
     c = 0.5 * _cross(q, qn).sum()
     k = a0 - target
+    if not np.isfinite([a0, b, c, k]).all():
+        raise PointsError("the ring's area overflows float64; scale the coordinates down to preserve it")
     if abs(c) <= 1e-15 * max(abs(b), 1.0):
         if b == 0:
             return R
@@ -209,7 +211,10 @@ def smooth_coords(coords, scheme="tan4", levels: int = 4, closed: bool = False, 
     else:
         R, fixed = _auto_levels(s, P, closed, fixed_ends, cidx, max_segment, vertices)
     if preserve_area and closed:
-        R = restore_area(R, signed_area(P), fixed)
+        with np.errstate(over="ignore", invalid="ignore"):
+            R = restore_area(R, signed_area(P), fixed)
+    if not np.isfinite(R).all():
+        raise PointsError("smoothed coordinates overflow float64; scale the coordinates down")
     return R
 
 

@@ -23,6 +23,7 @@ extensions = [
     "myst_parser",
     "matplotlib.sphinxext.plot_directive",
     "scheme_pages",
+    "reexports",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
@@ -34,7 +35,7 @@ html_static_path = []
 html_theme_options = {"description": "binary subdivision curves", "page_width": "1100px"}
 
 autosummary_generate = True
-autodoc_default_options = {"members": True, "show-inheritance": False}
+autodoc_default_options = {"members": True, "undoc-members": True, "show-inheritance": False}
 numpydoc_show_class_members = False
 numpydoc_validation_checks = set()
 numpydoc_xref_param_type = False
@@ -43,6 +44,15 @@ myst_heading_anchors = 3
 suppress_warnings = ["myst.xref_missing", "myst.header", "config.cache"]
 
 intersphinx_mapping = {}
+
+# A broken cross-reference must fail the -W build (issue 11), so every reference is checked;
+# names of other projects are not (the build is offline: no intersphinx inventories to check against).
+nitpicky = True
+nitpick_ignore_regex = [(r"py:(class|obj|func|meth|mod|exc|data|attr)",
+                         r"(numpy|np|fractions|http|shapely|distributed|dask|sympy|sp|pathlib|collections|"
+                         r"typing|matplotlib|pyarrow|socketserver|concurrent|json|io|os)(\..*)?")]
+# subdiv.engine.fast's module docstring names its private kernel call, which is not documented
+nitpick_ignore = [("py:func", "_program")]
 
 plot_include_source = True
 plot_html_show_source_link = False

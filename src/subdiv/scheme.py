@@ -20,7 +20,7 @@ class Param:
     """Declaration of one scheme parameter.
 
     ``kind`` is ``"number"`` (exact rational, or float / expression),
-    ``"int"`` or ``"bool"``.  ``check`` raises :class:`ParameterError` for
+    ``"int"`` or ``"bool"``.  ``check`` raises :class:`~subdiv.errors.ParameterError` for
     values outside the supported range.
     """
 

@@ -44,6 +44,22 @@ FORMATS: dict = {}
 
 
 def register_format(ext: str, fmt: Format) -> None:
+    """Make ``fmt`` the reader/writer of files ending in ``ext`` (case-insensitive).
+
+    Parameters
+    ----------
+    ext : str
+        The extension with its dot, e.g. ``".geojson"``.
+    fmt : Format
+        Name, reader and writer of the format; a later registration of the
+        same extension replaces the earlier one.
+
+    Examples
+    --------
+    >>> register_format(".CSV", FORMATS[".csv"])
+    >>> format_for("points.csv").name
+    'csv'
+    """
     FORMATS[ext.lower()] = fmt
 
 

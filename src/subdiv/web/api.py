@@ -6,9 +6,9 @@ library is called, so a bad request gets a specific message and never reaches
 numpy half-validated.  The library's own :class:`~subdiv.errors.SubdivError`
 messages are passed on unchanged: they already say what is wrong.
 
-Caps keep one request from occupying the server: at most :data:`MAX_POINTS`
-control points of dimension at most :data:`MAX_DIM`, :data:`MAX_LEVELS`
-levels and :data:`MAX_OUTPUT_POINTS` refined points per request.
+Caps keep one request from occupying the server: at most ``MAX_POINTS``
+control points of dimension at most ``MAX_DIM``, ``MAX_LEVELS``
+levels and ``MAX_OUTPUT_POINTS`` refined points per request.
 """
 
 from __future__ import annotations

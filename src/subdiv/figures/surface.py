@@ -8,6 +8,7 @@ import numpy as np
 
 R, r = 3.0, 1.0
 SIDES = (10, 6)
+DRAW_STRIDE = 2
 
 
 def _torus_samples(n, m):
@@ -53,10 +54,13 @@ def figure_torus(outdir: str) -> list:
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     import matplotlib.cm as cm
 
-    colours = cm.viridis(0.25 + 0.7 * _closed(shade[..., None])[..., 0])
-    S = _closed(G)
+    # Every second refined point is drawn (80 x 48 faces): at this size it looks the same as all
+    # 160 x 96, and the 3-D polygon sort was most of the demo's time.  The surface is rasterised
+    # inside the SVG so that file stays small; the red control net stays vector.
+    S = _closed(G)[::DRAW_STRIDE, ::DRAW_STRIDE]
+    colours = cm.viridis(0.25 + 0.7 * _closed(shade)[::DRAW_STRIDE, ::DRAW_STRIDE])
     ax.plot_surface(S[..., 0], S[..., 1], S[..., 2], facecolors=colours, rstride=1, cstride=1,
-                    linewidth=0, antialiased=False, shade=False)
+                    linewidth=0, antialiased=False, shade=False, rasterized=True)
     C = _closed(design.grid)
     ax.plot_wireframe(C[..., 0], C[..., 1], C[..., 2], color="tab:red", linewidth=0.7)
     ax.scatter(*design.grid.reshape(-1, 3).T, color="tab:red", s=4)
@@ -66,7 +70,7 @@ def figure_torus(outdir: str) -> list:
     ax.set_axis_off()
     ax.view_init(elev=32, azim=-60)
     ax.set_title(f"torus R={R:g}, r={r:g}: {SIDES[0]}x{SIDES[1]} control grid (red),\n"
-                 f"4 levels of siddiqi-younis, alpha = pi/N per direction", fontsize=9)
+                 f"4 levels of Siddiqi-Younis, alpha = pi/N per direction", fontsize=9)
 
     ax2 = axes[0, 1]
     levels = np.arange(1, 8)

@@ -202,16 +202,10 @@ file_texts = st.one_of(
 )
 
 
-# Open bugs in other owners' readers, replayed as strict xfails by test_fuzz_corpus.py;
-# skipped here so that the rest of each reader's input space stays covered.
-OPEN = {ext: "9" * 4301 for ext in READERS if FORMATS[ext].name.startswith("geojson")}
-
-
 @pytest.mark.parametrize("ext", READERS)
 @FUZZ
 @given(file_texts)
 def test_readers_work_or_say_why(ext, text):
-    assume(ext not in OPEN or OPEN[ext] not in text)  # corpus: geojson_int_over_digit_limit
     status, doc = attempt(FORMATS[ext].read, text, f"input{ext}")
     if status == "ok":
         assert len(doc.curves) == len(doc.closed)

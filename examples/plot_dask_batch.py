@@ -40,7 +40,7 @@ with open(src, "w") as f:
     for i in range(200):
         t = np.linspace(0, 2 * math.pi, 9, endpoint=False)
         r = 1 + 0.3 * rng.random(9)
-        ring = np.column_stack([(i % 20) * 3 + r * np.cos(t), (i // 20) * 3 + r * np.sin(t)]).round(3).tolist()
+        ring = np.column_stack([(i % 10) * 3 + r * np.cos(t), (i // 10) * 3 + r * np.sin(t)]).round(3).tolist()
         geom = {"type": "Polygon", "coordinates": [ring + ring[:1]]}
         f.write(json.dumps({"type": "Feature", "properties": {"id": i}, "geometry": geom}) + "\n")
     f.write(json.dumps({"type": "Feature", "properties": {"id": "broken"},
@@ -63,9 +63,9 @@ direct = smooth(shape(inputs[0]["geometry"]), "tan4", 3)
 print("first output id:", outputs[0]["properties"]["id"], "- same as the direct call:",
       shape(outputs[0]["geometry"]).equals_exact(direct, 1e-12))
 
-fig, ax = plt.subplots(figsize=(7, 4))
+fig, ax = plt.subplots(figsize=(7, 4.4))
 for a, b in zip(inputs[:60], outputs[:60]):
-    ax.plot(*shape(a["geometry"]).exterior.xy, color="0.7", lw=0.8)
+    ax.plot(*shape(a["geometry"]).exterior.xy, "o-", color="0.6", lw=0.8, ms=2)
     ax.plot(*shape(b["geometry"]).exterior.xy, color="C0", lw=1)
 ax.set_aspect("equal")
 ax.set_title("first 60 of 200 features, input (grey) and smoothed batch output")

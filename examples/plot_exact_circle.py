@@ -63,7 +63,7 @@ designed = [np.abs(np.hypot(*sy.refine(conics.circle_polygon(N, level=int(k)), i
             for k in levels]
 print("max radius error, polygon designed for level k:", ", ".join(f"{e:.0e}" for e in designed))
 
-fig, ax = plt.subplots(figsize=(7, 4))
+fig, ax = plt.subplots(figsize=(9.5, 4))
 ax.semilogy(levels, np.maximum(designed, 1e-17), "^-", label="designed for level k: |r - 1|")
 for label, values in spread.items():
     ax.semilogy(levels, np.maximum(values, 1e-17), "o-", label=label + ": radius spread")
@@ -74,10 +74,14 @@ ax.annotate("machine epsilon", (1, np.finfo(float).eps), textcoords="offset poin
 ax.set_xlabel("level k")
 ax.set_ylabel("distance (unit hexagon)")
 ax.set_title("a hexagon refined by Siddiqi-Younis is a circle to rounding")
-ax.legend(fontsize=8)
+ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
 fig.tight_layout()
 
 # %%
+# (After one step every symmetric dual scheme maps a regular polygon to
+# points at one common radius, by symmetry; from the second step on, only the
+# trigonometric scheme keeps them on a circle.)
+#
 # The inverse problem
 # -------------------
 # :func:`subdiv.conics.circle_polygon` and :func:`subdiv.conics.ellipse_polygon`

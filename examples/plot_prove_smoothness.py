@@ -58,8 +58,8 @@ for n in range(4):
         print(f"C^{n}: {r.kind}")
         continue
     xs, ys = zip(*[(float(x), float(y)) for x, y in r.vertices])
-    ax.fill(xs, ys, alpha=0.25, label=f"C^{n} proven (L = 1)")
-    ax.plot(xs + xs[:1], ys + ys[:1], lw=0.8)
+    ax.fill(xs, ys, alpha=0.2, color=f"C{n}", label=f"C^{n} proven (L = 1)")
+    ax.plot(xs + xs[:1], ys + ys[:1], lw=1.2, color=f"C{n}")
 for name, (u, v) in {"dlg (0, 0)": (0, 0), "tan4 (1, 0)": (1, 0), "cao-tan (0, 1)": (0, 1)}.items():
     ax.plot(u, v, "ko", ms=4)
     ax.annotate(name, (u, v), textcoords="offset points", xytext=(5, 5))
@@ -72,4 +72,13 @@ fig.tight_layout()
 # %%
 # Membership is exact, so it agrees with the full analysis of a member:
 # ``tan4`` lies in the C^3 polygon and the analysis proves C^3 for it.
+#
+# The regions are only where ``L = 1`` suffices. The DLG scheme ``(0, 0)``
+# sits on the *boundary* of the C^1 polygon (its ``L = 1`` norm is exactly 1),
+# yet :func:`subdiv.analyze` proves C^1 for it with ``L = 2``; a point outside
+# a polygon is "not proven with L = 1", never "not C^n".
 print("tan4 in the C^3 region:", region_2d("tan", 3).contains(1, 0))
+c1 = region_2d("tan", 1)
+dlg = subdiv.analyze("dlg")
+print("dlg in the C^1 region (L = 1):", c1.contains(0, 0), "- analyze proves C^%d:" % dlg["continuity"],
+      [(f"C^{p['order']}", p["L"], p["norm"]) for p in dlg["proof"]])

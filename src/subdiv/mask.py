@@ -37,7 +37,14 @@ MAX_INDEX = 1_000
 
 @dataclass(frozen=True)
 class Rule:
-    """One stencil: ``p_new = sum_m coeffs[m] * p_{i + offset + m}``."""
+    """One stencil: ``p_new = sum_m coeffs[m] * p_{i + offset + m}``.
+
+    Examples
+    --------
+    >>> r = Rule(-1, (Fraction(1, 2), Fraction(1, 2)))
+    >>> len(r), sum(r.coeffs)
+    (2, Fraction(1, 1))
+    """
 
     offset: int
     coeffs: tuple
@@ -151,20 +158,46 @@ class Mask:
     # -- data ---------------------------------------------------------------
     @property
     def coeffs(self) -> tuple:
-        """Coefficients ``a_start .. a_end`` (Fractions, or floats)."""
+        """Coefficients ``a_start .. a_end`` (Fractions, or floats).
+
+        Examples
+        --------
+        >>> Mask([1, 2, 1], start=-1).coeffs
+        (Fraction(1, 1), Fraction(2, 1), Fraction(1, 1))
+        """
         return self._coeffs
 
     @property
     def start(self) -> int:
+        """Index of the first non-zero coefficient (leading zeros are dropped).
+
+        Examples
+        --------
+        >>> Mask([0, "1/2", 1, "1/2"], start=-2).start
+        -1
+        """
         return self._start
 
     @property
     def end(self) -> int:
-        """Index of the last non-zero coefficient."""
+        """Index of the last non-zero coefficient.
+
+        Examples
+        --------
+        >>> Mask(["1/2", 1, "1/2", 0], start=-1).end
+        1
+        """
         return self._start + len(self._coeffs) - 1
 
     @property
     def is_exact(self) -> bool:
+        """True when every coefficient is a Fraction (a float anywhere makes a float mask).
+
+        Examples
+        --------
+        >>> Mask(["1/4", "3/4", "3/4", "1/4"]).is_exact, Mask([0.25, 0.75, 0.75, 0.25]).is_exact
+        (True, False)
+        """
         return all(is_exact(c) for c in self._coeffs)
 
     def __len__(self) -> int:
@@ -176,7 +209,13 @@ class Mask:
         return self._coeffs[j] if 0 <= j < len(self._coeffs) else 0
 
     def items(self):
-        """Pairs ``(i, a_i)`` over the support."""
+        """Pairs ``(i, a_i)`` over the support.
+
+        Examples
+        --------
+        >>> Mask([1, 2, 1], start=-1).items()
+        [(-1, Fraction(1, 1)), (0, Fraction(2, 1)), (1, Fraction(1, 1))]
+        """
         return [(self._start + j, c) for j, c in enumerate(self._coeffs)]
 
     def __eq__(self, other) -> bool:
@@ -201,21 +240,47 @@ class Mask:
 
     @property
     def even_rule(self) -> Rule:
+        """The rule of the even outputs: ``p_{2i} = sum_m e_m p_{i + offset + m}`` (SPEC section 1).
+
+        Examples
+        --------
+        >>> Mask(["1/4", "3/4", "3/4", "1/4"], start=-1).even_rule
+        Rule(offset=-1, coeffs=(Fraction(1, 4), Fraction(3, 4)))
+        """
         return self._rule(0)
 
     @property
     def odd_rule(self) -> Rule:
+        """The rule of the odd outputs: ``p_{2i+1} = sum_m o_m p_{i + offset + m}``.
+
+        Examples
+        --------
+        >>> Mask(["1/4", "3/4", "3/4", "1/4"], start=-1).odd_rule
+        Rule(offset=0, coeffs=(Fraction(3, 4), Fraction(1, 4)))
+        """
         return self._rule(1)
 
     def rule_sums(self) -> tuple:
-        """``(sum_i a_{2i}, sum_i a_{2i+1})``: both 1 for a convergent scheme."""
+        """``(sum_i a_{2i}, sum_i a_{2i+1})``: both 1 for a convergent scheme.
+
+        Examples
+        --------
+        >>> Mask([1, 1, 1], start=-1).rule_sums()  # a_0 even; a_-1, a_1 odd: not convergent
+        (Fraction(1, 1), Fraction(2, 1))
+        """
         even = sum((c for i, c in self.items() if i % 2 == 0), Fraction(0))
         odd = sum((c for i, c in self.items() if i % 2 != 0), Fraction(0))
         return even, odd
 
     @property
     def width(self) -> int:
-        """Number of old points the longer of the two rules reads."""
+        """Number of old points the longer of the two rules reads.
+
+        Examples
+        --------
+        >>> Mask(["1/8", "1/2", "3/4", "1/2", "1/8"], start=-2).width  # even rule: 3 points
+        3
+        """
         return max(len(self.even_rule), len(self.odd_rule))
 
     # -- symbol -------------------------------------------------------------
@@ -224,6 +289,15 @@ class Mask:
 
         With ``z`` given, evaluates it (exactly for Fraction ``z``); without,
         returns a SymPy expression in the symbol ``z``.
+
+        Examples
+        --------
+        >>> from fractions import Fraction
+        >>> m = Mask(["1/8", "1/2", "3/4", "1/2", "1/8"], start=-2)
+        >>> m.symbol()
+        z**2/8 + z/2 + 3/4 + 1/(2*z) + 1/(8*z**2)
+        >>> m.symbol(Fraction(-1)), m.symbol(Fraction(1))
+        (Fraction(0, 1), Fraction(2, 1))
         """
         if z is None:
             import sympy
@@ -234,7 +308,13 @@ class Mask:
         return sum(c * z ** i for i, c in self.items())
 
     def to_float(self) -> np.ndarray:
-        """Coefficients as a read-only float64 array (engine use)."""
+        """Coefficients as a read-only float64 array (engine use).
+
+        Examples
+        --------
+        >>> Mask(["1/4", "3/4", "3/4", "1/4"]).to_float()
+        array([0.25, 0.75, 0.75, 0.25])
+        """
         if self._float is None:
             arr = np.array([float(c) for c in self._coeffs], dtype=np.float64)
             arr.setflags(write=False)
@@ -243,6 +323,12 @@ class Mask:
 
     # -- json ---------------------------------------------------------------
     def to_json(self) -> dict:
-        """``{"start": int, "coefficients": [...]}``, exact strings where exact."""
+        """``{"start": int, "coefficients": [...]}``, exact strings where exact.
+
+        Examples
+        --------
+        >>> Mask(["1/4", "3/4", "3/4", "1/4"], start=-1).to_json()
+        {'start': -1, 'coefficients': ['1/4', '3/4', '3/4', '1/4']}
+        """
         return {"start": self._start,
                 "coefficients": [str(c) if is_exact(c) else float(c) for c in self._coeffs]}

@@ -22,6 +22,11 @@ class Param:
     ``kind`` is ``"number"`` (exact rational, or float / expression),
     ``"int"`` or ``"bool"``.  ``check`` raises :class:`~subdiv.errors.ParameterError` for
     values outside the supported range.
+
+    Examples
+    --------
+    >>> Param("w", "number", "1/16", "tension").describe()
+    {'name': 'w', 'kind': 'number', 'default': '1/16', 'doc': 'tension'}
     """
 
     name: str
@@ -31,6 +36,7 @@ class Param:
     check: Callable[[Any], None] | None = None
 
     def describe(self) -> dict:
+        """The declaration as JSON-safe strings (what ``subdiv schemes --json`` lists)."""
         return {"name": self.name, "kind": self.kind, "default": str(self.default), "doc": self.doc}
 
 
@@ -48,6 +54,13 @@ class Scheme:
         Parameter values after parsing (Fractions stay exact).
     stationary : bool
         True if every level uses the same mask.
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> s = subdiv.scheme("dlg")
+    >>> s, s.stationary
+    (Scheme('dlg', w=1/16), True)
     """
 
     name: str
@@ -58,10 +71,28 @@ class Scheme:
 
     @classmethod
     def stationary_from(cls, name: str, params: Mapping[str, Any], mask: Mask) -> "Scheme":
+        """A stationary scheme that applies ``mask`` at every level.
+
+        Examples
+        --------
+        >>> s = Scheme.stationary_from("chaikin-copy", {}, Mask(["1/4", "3/4", "3/4", "1/4"], -1))
+        >>> s.mask(5) is s.mask(0)
+        True
+        """
         return cls(name, dict(params), lambda level: mask, True)
 
     def mask(self, level: int = 0) -> Mask:
-        """The mask applied to go from level ``level`` to ``level + 1``."""
+        """The mask applied to go from level ``level`` to ``level + 1``.
+
+        Examples
+        --------
+        >>> import subdiv
+        >>> subdiv.scheme("dlg").mask(3)  # stationary: the same mask at every level
+        Mask(['-1/16', '0', '9/16', '1', '9/16', '0', '-1/16'], start=-3)
+        >>> sy = subdiv.scheme("siddiqi-younis")
+        >>> sy.mask(0) == sy.mask(1)
+        False
+        """
         if self.stationary:
             level = 0
         m = self._cache.get(level)
@@ -70,7 +101,16 @@ class Scheme:
         return m
 
     def masks(self, levels: int, first_level: int = 0) -> list:
-        """Masks of ``levels`` consecutive steps starting at ``first_level``."""
+        """Masks of ``levels`` consecutive steps starting at ``first_level``.
+
+        Examples
+        --------
+        >>> import subdiv
+        >>> sy = subdiv.scheme("siddiqi-younis")
+        >>> ms = sy.masks(3, first_level=1)
+        >>> len(ms), ms[1] == sy.mask(2)
+        (3, True)
+        """
         return [self.mask(first_level + k) for k in range(levels)]
 
     def refine(self, points, levels: int = 1, closed: bool = True, boundary: str | None = None,
@@ -112,7 +152,20 @@ class Scheme:
                       first_level=first_level, out=out)
 
     def refine_many(self, curves, levels: int = 1, closed: bool = True, boundary: str | None = None):
-        """Refine a list of curves with the same settings; returns a list of arrays."""
+        """Refine a list of curves with the same settings; returns a list of arrays.
+
+        Examples
+        --------
+        >>> import subdiv
+        >>> square = [[0, 0], [1, 0], [1, 1], [0, 1]]
+        >>> big = [[0, 0], [2, 0], [2, 2], [0, 2]]
+        >>> a, b = subdiv.scheme("chaikin").refine_many([square, big], 1)
+        >>> a[:2]
+        array([[0.  , 0.25],
+               [0.25, 0.  ]])
+        >>> bool((b == 2 * a).all())  # the same linear map on each curve
+        True
+        """
         from .engine import refine_many
 
         return refine_many(curves, self, levels, closed=closed, boundary=boundary)

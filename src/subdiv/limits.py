@@ -22,7 +22,15 @@ _override = None
 
 
 def max_output_bytes() -> int:
-    """The cap in force: :func:`set_max_output_bytes`, else the environment, else 2 GiB."""
+    """The cap in force: :func:`set_max_output_bytes`, else the environment, else 2 GiB.
+
+    Examples
+    --------
+    >>> set_max_output_bytes(1 << 20)
+    >>> max_output_bytes()
+    1048576
+    >>> set_max_output_bytes(None)
+    """
     if _override is not None:
         return _override
     env = os.environ.get("SUBDIV_MAX_OUTPUT_BYTES")
@@ -38,7 +46,15 @@ def max_output_bytes() -> int:
 
 
 def set_max_output_bytes(value: int | None) -> None:
-    """Set the cap for this process (``None`` restores the default)."""
+    """Set the cap for this process (``None`` restores the default).
+
+    Examples
+    --------
+    >>> set_max_output_bytes(0)
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.ParameterError: cap must be a positive integer number of bytes, got 0
+    """
     global _override
     if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value <= 0):
         raise ParameterError(f"cap must be a positive integer number of bytes, got {value!r}")
@@ -54,7 +70,18 @@ def _human(nbytes: float) -> str:
 
 
 def check_output_size(points: int, dim: int, what: str = "output") -> None:
-    """Raise :class:`ResourceLimitError` if ``points`` float64 rows of width ``dim`` exceed the cap."""
+    """Raise :class:`ResourceLimitError` if ``points`` float64 rows of width ``dim`` exceed the cap.
+
+    Examples
+    --------
+    >>> set_max_output_bytes(1000)
+    >>> check_output_size(62, 2)  # 992 bytes: fits
+    >>> check_output_size(100, 2)
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.ResourceLimitError: output would have 100 points of dimension 2 (1.6 KiB), over the cap of 1000 B; use fewer levels or raise SUBDIV_MAX_OUTPUT_BYTES
+    >>> set_max_output_bytes(None)
+    """
     nbytes = points * dim * 8
     cap = max_output_bytes()
     if nbytes > cap:

@@ -46,7 +46,14 @@ _MAX_EXACT_BITS = 1 << 14
 
 
 def is_exact(x) -> bool:
-    """True for ints and Fractions (and SymPy rationals), False for floats."""
+    """True for ints and Fractions (and SymPy rationals), False for floats.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> is_exact(Fraction(1, 3)), is_exact(3), is_exact(0.5), is_exact(True)
+    (True, True, False, False)
+    """
     if isinstance(x, bool):
         return False
     if isinstance(x, (int, Fraction)):
@@ -55,11 +62,27 @@ def is_exact(x) -> bool:
 
 
 def as_float(x) -> float:
+    """``float(x)``: where an exact number leaves the exact world (the engine).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> as_float(Fraction(1, 16))
+    0.0625
+    """
     return float(x)
 
 
 def parse_rational(text: str) -> Fraction | None:
-    """Parse ``"3"``, ``"-1/16"``, ``"0.25"``, ``"1e-3"`` exactly; else None."""
+    """Parse ``"3"``, ``"-1/16"``, ``"0.25"``, ``"1e-3"`` exactly; else None.
+
+    Examples
+    --------
+    >>> parse_rational("-1/16"), parse_rational("0.25"), parse_rational("1e-3")
+    (Fraction(-1, 16), Fraction(1, 4), Fraction(1, 1000))
+    >>> parse_rational("pi/6") is None  # not a rational literal: parse_number evaluates it
+    True
+    """
     m = _RATIONAL.match(text)
     if not m:
         return None

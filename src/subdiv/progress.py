@@ -24,6 +24,16 @@ class Progress:
         Force on or off; default: on iff stderr is a terminal.
     stream : file, optional
         Where to draw (default ``sys.stderr``).
+
+    Examples
+    --------
+    >>> import io
+    >>> out = io.StringIO()
+    >>> with Progress(3, "demo", enabled=True, stream=out) as bar:
+    ...     bar.advance()
+    ...     bar.advance(5)  # clamped to the total
+    >>> bar.done, "3/3" in out.getvalue(), out.getvalue().endswith("\\n")
+    (3, True, True)
     """
 
     def __init__(self, total: int, label: str = "", enabled: bool | None = None, stream=None):
@@ -49,6 +59,14 @@ class Progress:
         return False
 
     def advance(self, steps: int = 1, note: str = "") -> None:
+        """Count ``steps`` more done (at most the total) and redraw, at most 20 times a second.
+
+        Examples
+        --------
+        >>> bar = Progress(10, enabled=False)
+        >>> bar.advance(4); bar.done
+        4
+        """
         self.done = min(self.done + steps, self.total)
         self._draw(note=note)
 

@@ -34,7 +34,14 @@ _loaded = False
 
 @dataclass(frozen=True)
 class SchemeSpec:
-    """Registry entry: how to build a scheme from parameter values."""
+    """Registry entry: how to build a scheme from parameter values.
+
+    Examples
+    --------
+    >>> s = spec("four-point")  # an alias of dlg
+    >>> s.name, s.stationary, [p.name for p in s.params]
+    ('dlg', True, ['w'])
+    """
 
     name: str
     build: Callable[..., Any]
@@ -45,13 +52,32 @@ class SchemeSpec:
     aliases: tuple = field(default=())
 
     def describe(self) -> dict:
+        """Name, summary, reference, stationarity, aliases and parameters as JSON-safe data.
+
+        Examples
+        --------
+        >>> d = spec("dlg").describe()
+        >>> d["name"], d["aliases"], d["params"][0]["default"]
+        ('dlg', ['four-point'], '1/16')
+        """
         return {"name": self.name, "summary": self.summary, "reference": self.reference,
                 "stationary": self.stationary, "aliases": list(self.aliases),
                 "params": [p.describe() for p in self.params]}
 
 
 def register(spec: SchemeSpec) -> SchemeSpec:
-    """Add a scheme to the catalogue (called by the scheme modules)."""
+    """Add a scheme to the catalogue (called by the scheme modules).
+
+    A name or alias that is already taken raises ``ValueError``: two modules
+    must not silently shadow each other.
+
+    Examples
+    --------
+    >>> register(spec("dlg"))
+    Traceback (most recent call last):
+        ...
+    ValueError: scheme name 'dlg' registered twice
+    """
     for key in (spec.name, *spec.aliases):
         if key in _REGISTRY or key in _ALIASES:
             raise ValueError(f"scheme name {key!r} registered twice")
@@ -69,7 +95,17 @@ def _load() -> None:
 
 
 def spec(name: str) -> SchemeSpec:
-    """The :class:`SchemeSpec` registered under ``name`` (or an alias)."""
+    """The :class:`SchemeSpec` registered under ``name`` (or an alias).
+
+    Examples
+    --------
+    >>> spec("tan4").reference.startswith("Tan")
+    True
+    >>> spec("nope")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.UnknownSchemeError: unknown scheme 'nope'; known schemes: bspline, cao-tan, ...
+    """
     _load()
     if not isinstance(name, str):
         raise UnknownSchemeError(f"scheme name must be a string, got {name!r}")
@@ -82,7 +118,14 @@ def spec(name: str) -> SchemeSpec:
 
 
 def schemes() -> list:
-    """Descriptions (name, parameters, reference) of every registered scheme."""
+    """Descriptions (name, parameters, reference) of every registered scheme.
+
+    Examples
+    --------
+    >>> names = [d["name"] for d in schemes()]
+    >>> "tan4" in names and "siddiqi-younis" in names
+    True
+    """
     _load()
     return [_REGISTRY[k].describe() for k in sorted(_REGISTRY)]
 

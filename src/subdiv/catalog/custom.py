@@ -82,7 +82,25 @@ def parse_mask_text(text: str) -> Mask:
 
 
 def custom_mask(mask=None, coeffs=None, start=None, even=None, even_offset=0, odd=None, odd_offset=0) -> Mask:
-    """Build a user mask from one of the accepted forms (see module doc)."""
+    """Build a user mask from one of the accepted forms (see module doc).
+
+    Exactly one of ``mask`` (a Mask or mask text), ``coeffs`` (with
+    ``start``, default: centred) or the pair ``even`` / ``odd`` (with their
+    offsets, SPEC section 1) must be given.
+
+    Examples
+    --------
+    The linear B-spline three ways:
+
+    >>> custom_mask(coeffs=["1/2", 1, "1/2"])
+    Mask(['1/2', '1', '1/2'], start=-1)
+    >>> custom_mask(even=[1], odd=["1/2", "1/2"]) == custom_mask(coeffs=["1/2", 1, "1/2"], start=-1)
+    True
+    >>> custom_mask()
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.ParameterError: custom scheme needs exactly one of: mask, coeffs (+ start), even + odd rules
+    """
     given = [mask is not None, coeffs is not None, even is not None or odd is not None]
     if sum(given) != 1:
         raise ParameterError("custom scheme needs exactly one of: mask, coeffs (+ start), even + odd rules")

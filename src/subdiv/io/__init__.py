@@ -13,7 +13,19 @@ __all__ = ["Document", "read_document", "write_document", "format_for", "registe
 
 
 def read_points(path, fmt=None):
-    """The control points of a single-curve file (CSV or JSON) as an ``(n, d)`` array."""
+    """The control points of a single-curve file (CSV or JSON) as an ``(n, d)`` array.
+
+    Raises :class:`~subdiv.errors.FormatError` when the file holds more or
+    fewer than one curve (use :func:`read_document` for those).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "square.csv")
+    >>> write_text_atomic(path, "0,0\\n1,0\\n1,1\\n0,1\\n")
+    >>> read_points(path).shape
+    (4, 2)
+    """
     doc = read_document(path, fmt)
     if len(doc.curves) != 1:
         from ..errors import FormatError

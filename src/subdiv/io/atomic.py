@@ -26,6 +26,14 @@ def write_text_atomic(path: str, text: str | bytes) -> None:
 
     The data goes to a temporary file in the target directory, which is
     renamed over ``path`` only once it is completely written.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> write_text_atomic(os.path.join(d, "out.txt"), "hello\\n")
+    >>> os.listdir(d), open(os.path.join(d, "out.txt")).read()
+    (['out.txt'], 'hello\\n')
     """
     if path == "-":
         if isinstance(text, bytes):

@@ -28,6 +28,19 @@ _FLOAT_MAX = int(sys.float_info.max)
 
 @dataclass
 class Document:
+    """What a reader returns: the curves, their closed flags and the source to write back into.
+
+    ``closed`` holds one entry per curve: True/False when the file says so,
+    None when the caller decides.  ``source`` is format-specific (e.g. the
+    parsed GeoJSON, so a writer can put refined coordinates back in place).
+
+    Examples
+    --------
+    >>> doc = read_json('{"points": [[0, 0], [1, 0], [1, 1]], "closed": true}', "in.json")
+    >>> doc.closed, doc.curves[0].shape
+    ([True], (3, 2))
+    """
+
     curves: list
     closed: list = field(default_factory=list)  # per curve: True/False, or None = caller decides
     source: Any = None
@@ -35,6 +48,19 @@ class Document:
 
 @dataclass(frozen=True)
 class Format:
+    """A file format: its name, a reader ``(text, name) -> Document`` and a writer.
+
+    The writer takes ``(document, refined curves, options)`` and returns the
+    file's text or bytes; either side may be None (a read-only or write-only
+    format).
+
+    Examples
+    --------
+    >>> f = format_for("curve.json")
+    >>> f.name, f.read is read_json, f.write is write_json
+    ('json', True, True)
+    """
+
     name: str
     read: Callable[[str, str], Document] | None
     write: Callable[[Document, list, dict], str | bytes] | None
@@ -64,7 +90,17 @@ def register_format(ext: str, fmt: Format) -> None:
 
 
 def format_for(path: str, fmt: str | None = None, purpose: str = "read") -> Format:
-    """The format named ``fmt``, or the one of ``path``'s extension."""
+    """The format named ``fmt``, or the one of ``path``'s extension.
+
+    Examples
+    --------
+    >>> format_for("points.json").name, format_for("-", "csv").name
+    ('json', 'csv')
+    >>> format_for("points.xyz")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: cannot read file 'points.xyz': unknown format (known: ...); use a known extension or --format
+    """
     _discover()
     key = (fmt if fmt else os.path.splitext(path)[1]).lower()
     if key and not key.startswith("."):
@@ -95,13 +131,32 @@ def _read_text(path: str) -> str:
 
 
 def read_document(path: str, fmt: str | None = None) -> Document:
-    """Read ``path`` (``"-"`` is stdin) with the format of its extension or ``fmt``."""
+    """Read ``path`` (``"-"`` is stdin) with the format of its extension or ``fmt``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "curve.json")
+    >>> _ = open(path, "w").write("[[0, 0], [2, 0], [2, 2]]")
+    >>> read_document(path).curves[0].tolist()
+    [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]]
+    """
     f = format_for(path, fmt if fmt or path != "-" else "csv", "read")
     return f.read(_read_text(path), path)
 
 
 def write_document(path: str, doc: Document, curves: list, fmt: str | None = None, **options) -> None:
-    """Serialise refined ``curves`` in the format of ``path`` and write it atomically."""
+    """Serialise refined ``curves`` in the format of ``path`` and write it atomically.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> path = os.path.join(tempfile.mkdtemp(), "out.csv")
+    >>> write_document(path, Document([]), [np.array([[0.5, 1.0], [2.0, 3.0]])])
+    >>> open(path).read().split()
+    ['0.5,1.0', '2.0,3.0']
+    """
     from .atomic import write_text_atomic
 
     f = format_for(path, fmt if fmt or path != "-" else "csv", "write")
@@ -120,7 +175,13 @@ def _number(cell: str, where: str) -> float:
 
 
 def read_csv(text: str, name: str) -> Document:
-    """``x,y[,z...]`` per line; an optional header line; ``#`` comments and blank lines ignored."""
+    """``x,y[,z...]`` per line; an optional header line; ``#`` comments and blank lines ignored.
+
+    Examples
+    --------
+    >>> read_csv("x,y\\n0,0\\n# a comment\\n1,2\\n", "in.csv").curves[0].tolist()
+    [[0.0, 0.0], [1.0, 2.0]]
+    """
     rows = []
     width = None
     reader = csv.reader(io.StringIO(text))
@@ -158,6 +219,14 @@ def _fmt(v: float) -> str:
 
 
 def write_csv(doc: Document, curves: list, options: dict) -> str:
+    """One curve as ``x,y[,z...]`` lines (CSV holds a single curve).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> write_csv(Document([]), [np.array([[0.5, 1.0], [2.0, 3.0]])], {})
+    '0.5,1.0\\n2.0,3.0\\n'
+    """
     if len(curves) != 1:
         raise FormatError(f"CSV holds one curve; this input has {len(curves)} (use JSON or GeoJSON)")
     out = io.StringIO()
@@ -192,7 +261,17 @@ def _points_from_json(data, where: str) -> np.ndarray:
 
 
 def read_json(text: str, name: str) -> Document:
-    """A list of points ``[[x, y], ...]``, or ``{"points": [...], "closed": bool}``."""
+    """A list of points ``[[x, y], ...]``, or ``{"points": [...], "closed": bool}``.
+
+    Examples
+    --------
+    >>> read_json("[[0, 0], [1, 0]]", "in.json").curves[0].tolist()
+    [[0.0, 0.0], [1.0, 0.0]]
+    >>> read_json('{"points": [[0, 0]], "closed": "yes"}', "in.json")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: in.json: 'closed' must be true or false
+    """
     try:
         data = json.loads(text, parse_constant=lambda c: float(c))
     except json.JSONDecodeError as exc:
@@ -213,6 +292,14 @@ def read_json(text: str, name: str) -> Document:
 
 
 def write_json(doc: Document, curves: list, options: dict) -> str:
+    """One curve as a list of points, several as a list of such lists.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> write_json(Document([]), [np.array([[0.5, 1.0], [2.0, 3.0]])], {})
+    '[[0.5, 1.0], [2.0, 3.0]]\\n'
+    """
     lists = [c.reshape(len(c), -1).tolist() for c in curves]
     return json.dumps(lists[0] if len(lists) == 1 else lists) + "\n"
 

@@ -139,13 +139,22 @@ def max_vertex_distance(curve, polygon, closed: bool = True) -> float:
 
 @dataclass(frozen=True)
 class Closeness:
-    """Closeness of one scheme's limit curve to one polygon."""
+    """Closeness of one scheme's limit curve to one polygon.
+
+    Examples
+    --------
+    The linear B-spline's limit curve is the polygon itself:
+
+    >>> closeness([[0, 0], [1, 0], [1, 1], [0, 1]], schemes=[("bspline", {"degree": 1})], levels=3)
+    [Closeness(scheme='bspline(degree=1)', hausdorff=0.0, max_vertex_distance=0.0)]
+    """
 
     scheme: str
     hausdorff: float
     max_vertex_distance: float
 
     def to_dict(self) -> dict:
+        """The three fields as a dict (JSON-safe)."""
         return {"scheme": self.scheme, "hausdorff": self.hausdorff, "max_vertex_distance": self.max_vertex_distance}
 
 

@@ -100,6 +100,12 @@ class ShapeCheck:
         The bound the ratios are compared with.
     worst_index : int or None
         The ``i`` at which the largest ratio occurs.
+
+    Examples
+    --------
+    >>> c = check_monotone([0, 1, 2, 3, 4], [0, 1, 3, 4, 5])
+    >>> bool(c), c.applicable, c.shape
+    (True, True, 'increasing')
     """
 
     theorem: str
@@ -120,6 +126,14 @@ class ShapeCheck:
         return f"{self.theorem}: {self.reason}"
 
     def to_dict(self) -> dict:
+        """JSON-safe fields (exact ratios as floats), for the CLI's ``--json``.
+
+        Examples
+        --------
+        >>> check_monotone([0, 1, 2, 3, 4], [0, 1, 3, 4, 5]).to_dict()["theorem"]
+        'Theorem 5 (monotonicity)'
+        """
+
         def num(v):
             return None if v is None else float(v)
 
@@ -344,7 +358,14 @@ def _show(v: Fraction) -> str:
 
 @dataclass(frozen=True)
 class LevelReport:
-    """Shape statistics of one refinement level: point count, whether the shape holds, the largest ratio."""
+    """Shape statistics of one refinement level: point count, whether the shape holds, the largest ratio.
+
+    Examples
+    --------
+    >>> v = verify_monotone([[0, 0], [1, 1], [2, 3], [3, 4], [4, 5]], "tan4", levels=2)
+    >>> [(lv.level, lv.preserved) for lv in v.levels]
+    [(0, True), (1, True), (2, True)]
+    """
 
     level: int
     points: int
@@ -355,7 +376,14 @@ class LevelReport:
 
 @dataclass(frozen=True)
 class Verification:
-    """Result of :func:`verify_monotone` / :func:`verify_convex`: one :class:`LevelReport` per level."""
+    """Result of :func:`verify_monotone` / :func:`verify_convex`: one :class:`LevelReport` per level.
+
+    Examples
+    --------
+    >>> v = verify_monotone([[0, 0], [1, 1], [2, 3], [3, 4], [4, 5]], "tan4", levels=3)
+    >>> v.preserved, v.failure, v.to_dict()["preserved"]
+    (True, '', True)
+    """
 
     shape: str
     scheme: str
@@ -363,6 +391,7 @@ class Verification:
 
     @property
     def preserved(self) -> bool:
+        """True when the shape holds at every level checked."""
         return all(lv.preserved for lv in self.levels)
 
     @property
@@ -377,6 +406,7 @@ class Verification:
         return self.preserved
 
     def to_dict(self) -> dict:
+        """JSON-safe fields, one entry per level."""
         return {"shape": self.shape, "scheme": self.scheme, "preserved": self.preserved, "failure": self.failure,
                 "levels": [vars(lv) for lv in self.levels]}
 

@@ -31,7 +31,17 @@ polygon are kept, so the curve shrinks at the ends by the stencil's reach.
 
 @dataclass(frozen=True)
 class Step:
-    """Float rules of one mask plus the integer geometry of its outputs."""
+    """Float rules of one mask plus the integer geometry of its outputs.
+
+    Examples
+    --------
+    Chaikin: ``p_{2i} = (p_{i-1} + 3 p_i)/4``, ``p_{2i+1} = (3 p_i + p_{i+1})/4``:
+
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+    >>> chaikin.even_offset, chaikin.even, chaikin.odd_offset, chaikin.odd
+    (-1, array([0.25, 0.75]), 0, array([0.75, 0.25]))
+    """
 
     even: np.ndarray
     even_offset: int
@@ -41,6 +51,16 @@ class Step:
 
     @classmethod
     def of(cls, mask: Mask) -> "Step":
+        """The step of ``mask``: its two rules in float64 and ``start + end``.
+
+        Raises :class:`~subdiv.errors.MaskError` for a coefficient beyond float64.
+
+        Examples
+        --------
+        >>> from subdiv.mask import Mask
+        >>> Step.of(Mask([1, "1/2"], start=0)).centre2
+        1
+        """
         e, o = mask.even_rule, mask.odd_rule
         try:
             fe = np.array([float(c) for c in e.coeffs]) if len(e) else np.zeros(0)
@@ -51,16 +71,46 @@ class Step:
 
     @property
     def dual(self) -> bool:
+        """True when the mask centre is a half-integer (two new points per edge, none at old points).
+
+        Examples
+        --------
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> chaikin.dual
+        True
+        """
         return self.centre2 % 2 != 0
 
     def reach(self) -> int:
-        """Ghost points needed on each side so that every output over [0, n-1] is complete."""
+        """Ghost points needed on each side so that every output over [0, n-1] is complete.
+
+        Examples
+        --------
+        Chaikin's rules read ``p_(i-1) .. p_(i+1)``: one point beyond each end, plus one:
+
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> chaikin.reach()
+        2
+        """
         lo = min(self.even_offset, self.odd_offset)
         hi = max(self.even_offset + len(self.even), self.odd_offset + len(self.odd)) - 1
         return max(-lo, hi, 0) + 1
 
     def trim_range(self, n: int) -> tuple:
-        """Contiguous output range ``[lo, hi]`` whose stencils lie inside ``0..n-1``."""
+        """Contiguous output range ``[lo, hi]`` whose stencils lie inside ``0..n-1``.
+
+        Examples
+        --------
+        On 4 points Chaikin's complete outputs are 1 (odd, reads ``p_0, p_1``)
+        to 6 (even, reads ``p_2, p_3``): two per edge.
+
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> chaikin.trim_range(4)
+        (1, 6)
+        """
         bounds = []
         for parity, rule, off in ((0, self.even, self.even_offset), (1, self.odd, self.odd_offset)):
             if len(rule) == 0:  # this parity is identically zero: always "complete"
@@ -74,13 +124,30 @@ class Step:
         return int(lo), int(hi)
 
     def trim_count(self, n: int) -> int:
+        """Number of outputs of :meth:`trim_range` (0 when the polygon is too short).
+
+        Examples
+        --------
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> chaikin.trim_count(4), chaikin.trim_count(1)
+        (6, 0)
+        """
         lo, hi = self.trim_range(n)
         return max(hi - lo + 1, 0)
 
 
 @dataclass(frozen=True)
 class ReflectLevel:
-    """Index plan of one step of the ``"reflect"`` boundary mode (see reference.refine_reflect)."""
+    """Index plan of one step of the ``"reflect"`` boundary mode (see reference.refine_reflect).
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> plans, count = reflect_schedule(3, [Step.of(subdiv.scheme("dlg").mask())])
+    >>> plans[0]
+    ReflectLevel(lo=0, hi=4, left_on=True, right_on=True, pin_left=True, pin_right=True)
+    """
 
     lo: int            # first output kept (index in the old polygon's numbering)
     hi: int            # last output kept
@@ -97,6 +164,15 @@ def reflect_schedule(n: int, steps) -> tuple:
     is the parameter of the old first point, ``h`` the old spacing and ``c``
     the mask centre; outputs with parameter in ``[0, n-1]`` are kept.  The
     final count includes the end vertices appended where the grid lacks them.
+
+    Examples
+    --------
+    The interpolating DLG scheme keeps the 3 old points and adds 2: 5, then 9:
+
+    >>> import subdiv
+    >>> dlg = Step.of(subdiv.scheme("dlg").mask())
+    >>> reflect_schedule(3, [dlg])[1], reflect_schedule(3, [dlg, dlg])[1]
+    (5, 9)
     """
     T = Fraction(n - 1)
     t0, h, count = Fraction(0), Fraction(1), n

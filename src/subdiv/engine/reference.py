@@ -13,7 +13,17 @@ from .plan import Step, reflect_schedule
 
 
 def apply_step(P: np.ndarray, step: Step, lo: int, hi: int) -> np.ndarray:
-    """Outputs ``lo..hi`` of one step on ``P`` (shape (n, d)); all stencils must be inside ``P``."""
+    """Outputs ``lo..hi`` of one step on ``P`` (shape (n, d)); all stencils must be inside ``P``.
+
+    Examples
+    --------
+    Chaikin on one edge ``0 -> 4``: the quarter points 1 and 3.
+
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+    >>> apply_step(np.array([[0.0], [4.0]]), chaikin, 1, 2).ravel()
+    array([1., 3.])
+    """
     count = hi - lo + 1
     out = np.empty((count,) + P.shape[1:], dtype=np.float64)
     for parity, rule, off in ((0, step.even, step.even_offset), (1, step.odd, step.odd_offset)):
@@ -35,6 +45,18 @@ def apply_step(P: np.ndarray, step: Step, lo: int, hi: int) -> np.ndarray:
 
 
 def step_closed(P: np.ndarray, step: Step) -> np.ndarray:
+    """One step on a closed polygon: ``2n`` outputs, output 0 belonging to ``p_0``.
+
+    Examples
+    --------
+    Output 0 of Chaikin on a square is ``(p_-1 + 3 p_0)/4 = (p_3 + 3 p_0)/4``:
+
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+    >>> step_closed(np.array([[0.0, 0], [4, 0], [4, 4], [0, 4]]), chaikin)[:2]
+    array([[0., 1.],
+           [1., 0.]])
+    """
     n = len(P)
     g = step.reach()
     ext = P[np.arange(-g, n + g) % n]
@@ -42,6 +64,15 @@ def step_closed(P: np.ndarray, step: Step) -> np.ndarray:
 
 
 def step_trim(P: np.ndarray, step: Step) -> np.ndarray:
+    """One step on an open polygon keeping only outputs whose stencil is inside it.
+
+    Examples
+    --------
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+    >>> step_trim(np.array([[0.0], [4.0], [8.0], [12.0]]), chaikin).ravel()
+    array([ 1.,  3.,  5.,  7.,  9., 11.])
+    """
     lo, hi = step.trim_range(len(P))
     return apply_step(P, step, lo, hi)
 
@@ -66,7 +97,14 @@ def _mirror_source(j: int, n: int, left_on_grid: bool, right_on_grid: bool) -> t
 
 
 def reflect_extend(Q: np.ndarray, g: int, A, B, left_on_grid: bool, right_on_grid: bool) -> np.ndarray:
-    """``Q`` with ``g`` ghost points on each side, ``X(-t) = 2A - X(t)`` about each anchor."""
+    """``Q`` with ``g`` ghost points on each side, ``X(-t) = 2A - X(t)`` about each anchor.
+
+    Examples
+    --------
+    >>> Q = np.array([[0.0], [1.0], [2.0]])
+    >>> reflect_extend(Q, 1, Q[0], Q[-1], True, True).ravel()
+    array([-1.,  0.,  1.,  2.,  3.])
+    """
     n = len(Q)
     ext = np.empty((n + 2 * g,) + Q.shape[1:])
     ext[g:g + n] = Q
@@ -86,6 +124,13 @@ def refine_reflect(P: np.ndarray, steps) -> np.ndarray:
     with parameter in ``[0, n-1]`` are kept; the ends are exactly ``P_0`` and
     ``P_{n-1}`` (appended where the grid of a dual scheme has no point there).
     Linear data is reproduced exactly.
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> dlg = Step.of(subdiv.scheme("dlg").mask())
+    >>> refine_reflect(np.array([[0.0, 0], [1, 1], [2, 2]]), [dlg]).tolist()
+    [[0.0, 0.0], [0.5, 0.5], [1.0, 1.0], [1.5, 1.5], [2.0, 2.0]]
     """
     A, B = P[0].copy(), P[-1].copy()
     plans, _ = reflect_schedule(len(P), steps)
@@ -108,7 +153,18 @@ STEPS = {"closed": step_closed, "trim": step_trim}
 
 
 def refine(P: np.ndarray, steps, mode: str) -> np.ndarray:
-    """Apply ``steps`` (a list of :class:`Step`) to validated points ``P``."""
+    """Apply ``steps`` (a list of :class:`Step`) to validated points ``P``.
+
+    ``mode`` is ``"closed"``, ``"trim"`` or ``"reflect"``; the points are
+    not checked (the public entry points validate them once).
+
+    Examples
+    --------
+    >>> from subdiv.mask import Mask
+    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+    >>> refine(np.array([[0.0], [4.0]]), [chaikin, chaikin], "trim").ravel()
+    array([1.5, 2.5])
+    """
     if mode == "reflect":
         return refine_reflect(P, steps)
     fn = STEPS[mode]

@@ -12,7 +12,17 @@ MAX_LEVELS = 64  # 2**64 points never fit anywhere; the size cap catches far few
 
 
 def as_levels(levels) -> int:
-    """A non-negative int level count, or :class:`LevelsError`."""
+    """A non-negative int level count, or :class:`LevelsError`.
+
+    Examples
+    --------
+    >>> as_levels(3.0)
+    3
+    >>> as_levels(-1)
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.LevelsError: levels must be a non-negative integer, got -1
+    """
     if isinstance(levels, bool) or not isinstance(levels, numbers.Integral):
         if isinstance(levels, float) and levels.is_integer():
             levels = int(levels)
@@ -30,6 +40,16 @@ def as_points(points) -> tuple:
     """Control points as a C-contiguous float64 ``(n, d)`` array, and whether the input was 1-D.
 
     Raises :class:`PointsError` for empty, ragged, non-numeric or non-finite input.
+
+    Examples
+    --------
+    >>> arr, flat = as_points([1, 2, 3])
+    >>> arr.shape, arr.dtype, flat
+    ((3, 1), dtype('float64'), True)
+    >>> as_points([[0, 0], [1]])
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.PointsError: points are ragged: every point needs the same number of coordinates
     """
     if isinstance(points, np.ndarray) and points.dtype.kind in "fiu":
         arr = points

@@ -251,6 +251,19 @@ def test_size_cap_is_checked_before_allocating():
         set_max_output_bytes(None)
 
 
+@pytest.mark.parametrize("mode", MODES)
+def test_float_overflow_is_an_error_not_inf(mode):
+    s = subdiv.scheme("dlg")
+    huge = np.array([[1.7e308, 0], [1.7e308, 0], [-1.7e308, 0], [-1.7e308, 0], [1.7e308, 1]])
+    with pytest.raises(PointsError, match="refined coordinates overflow float64"):
+        _call(s, huge, 2, mode)
+    with pytest.raises(PointsError, match="refined coordinates overflow float64"):
+        s.refine_many([np.zeros((5, 2)), huge], 2, closed=mode == "closed",
+                      boundary=None if mode == "closed" else mode)
+    big = huge / 1e10   # large but far from overflow: the fast bound lets it through unscanned
+    np.testing.assert_allclose(_call(s, big, 2, mode), _ref(s, big, 2, mode), rtol=0, atol=1e-12 * 1.7e298)
+
+
 def test_fallback_warns_and_uses_the_reference(monkeypatch):
     s = subdiv.scheme("dfh")
     P = np.random.default_rng(6).normal(size=(30, 2))

@@ -144,9 +144,6 @@ def test_web_api_refuses_over_its_own_cap():
         api.refine(req)
 
 
-@pytest.mark.xfail(strict=True, reason="refine_many reports 96 points of dimension 1 for 48 2-D points: "
-                   "src/subdiv/engine/__init__.py calls check_output_size(total_values, 1); pass the point "
-                   "count and dimension when all groups share one dimension, else word it as coordinates")
 def test_refine_many_states_points_and_dimension():
     set_max_output_bytes(3 * 16 * 2 * 8 - 1)
     with pytest.raises(ResourceLimitError, match="48 points of dimension 2"):

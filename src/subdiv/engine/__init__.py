@@ -77,6 +77,7 @@ class _Setting:
         self.levels = levels
         self.steps = steps_for(scheme, levels, first_level)
         self._need, self._line, self._plans = {}, {}, {}
+        self._growth = None
 
     def need(self, mode: str) -> int:
         n = self._need.get(mode)
@@ -113,6 +114,21 @@ class _Setting:
                 raise AssertionError("output count is not affine in n")
             self._line[mode] = b
         return (n << self.levels) + b
+
+    def may_overflow(self, P: np.ndarray) -> bool:
+        """False if the output provably stays finite, so the scan for inf/NaN can be skipped.
+
+        Each level multiplies the largest coordinate by at most the l1 norm of
+        its rules, times a margin for ghost points (``2 P_0 - P_j``, possibly
+        wrapped a few times around a short polygon).  The scan costs a pass
+        over the output; the bound costs a pass over the (smaller) input.
+        """
+        if self._growth is None:
+            g = 1.0
+            for st in self.steps:
+                g *= 16.0 * max(float(np.abs(st.even).sum()), float(np.abs(st.odd).sum()), 1.0)
+            self._growth = g
+        return not float(np.abs(P).max(initial=0.0)) * self._growth < 1e300
 
     def plan(self, mode: str):
         p = self._plans.get(mode)
@@ -218,13 +234,22 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
         dst[...] = P
     elif fast.backend() != "compiled":
         fast.warn_fallback()
-        dst[...] = reference.refine(P, setting.steps, mode)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
+            dst[...] = reference.refine(P, setting.steps, mode)
     else:
         # non-temporal stores only into a caller's (warm) buffer, see _kernel.c
         setting.plan(mode).run_one(P, dst, out is not None)
+    if levels:
+        _check_finite(setting, P, dst)
     if out is not None:
         return out
     return dst.reshape(-1) if flat else dst
+
+
+def _check_finite(setting, X, out) -> None:
+    # inputs are checked finite, so a non-finite output is float64 overflow
+    if setting.may_overflow(X) and not np.isfinite(out).all():
+        raise PointsError("refined coordinates overflow float64; scale the control points (or the mask) down")
 
 
 def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> None:
@@ -237,7 +262,8 @@ def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> Non
     plan.execute(recipe, X, out)
     for k in recipe[3]:  # many levels on a very short curve: its dense block would be too big
         s, o = int(starts[k]), int(out_starts[k])
-        out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by the caller
+            out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
 
 
 def _groups(curves) -> list:
@@ -329,7 +355,12 @@ def refine_many(curves, scheme, levels: int = 1, closed: bool = True, boundary=N
             j = int(np.flatnonzero(ns < need)[0])
             raise PointsError(f"curve {int(idx[j])}: {_too_few(setting, mode, levels, int(ns[j]), need)}")
         prepared.append(setting.count(mode, ns))
-    check_output_size(sum(int(c.sum()) * g[0].shape[1] for c, g in zip(prepared, groups)), 1)
+    dims = {g[0].shape[1] for g in groups}
+    if len(dims) == 1:
+        check_output_size(sum(int(c.sum()) for c in prepared), dims.pop())
+    else:  # mixed dimensions: state the total as 1-D values
+        check_output_size(sum(int(c.sum()) * g[0].shape[1] for c, g in zip(prepared, groups)), 1,
+                          what="output (all dimensions, counted as single coordinates)")
     results = [None] * sum(len(g[3]) for g in groups)
     for (X, ns, flat, idx), counts in zip(groups, prepared):
         for k, r in zip(idx.tolist(), _refine_group(setting, mode, X, ns, counts, flat)):
@@ -347,11 +378,14 @@ def _refine_group(setting, mode, X, ns, counts, flat) -> list:
         out[...] = X
     elif fast.backend() != "compiled":
         fast.warn_fallback()
-        for k in range(len(ns)):
-            s, o = int(starts[k]), int(out_starts[k])
-            out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
+            for k in range(len(ns)):
+                s, o = int(starts[k]), int(out_starts[k])
+                out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
     else:
         _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts)
+    if setting.levels:
+        _check_finite(setting, X, out)
     ends = (out_starts + counts).tolist()
     if flat:
         col = out[:, 0]

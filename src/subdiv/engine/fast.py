@@ -307,7 +307,8 @@ class OpenPlan:
             rec = self._one[n] = self.recipe(np.zeros(1, np.int64), np.array([n], np.int64),
                                              np.zeros(1, np.int64), np.array([len(out)], np.int64))
         if len(rec[3]):
-            out[...] = reference.refine(X, self.steps, self.mode)
+            with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by the caller
+                out[...] = reference.refine(X, self.steps, self.mode)
             return
         self.execute(rec, X, out, stream)
 

@@ -28,7 +28,17 @@ _MAX_DEPTH = 32
 
 @dataclass
 class GeoJSONSource:
-    """What the writer needs: the parsed top-level object, and whether it was GeoJSON-lines."""
+    """What the writer needs: the parsed top-level object, and whether it was GeoJSON-lines.
+
+    Examples
+    --------
+    >>> import json
+    >>> square = json.dumps({"type": "Feature", "properties": {"name": "sq"}, "geometry": {"type": "Polygon",
+    ...                      "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}})
+    >>> src = read_geojson(square, "in.geojson").source
+    >>> src.lines, src.where
+    (False, ['in.geojson, feature 0, ring 0'])
+    """
 
     top: object
     lines: bool = False
@@ -62,8 +72,18 @@ def map_geometry(g, curve, where: str = "geometry", dims=None, depth: int = 0):
 
     ``curve`` gets the positions (rings without their closing repeat) and
     returns the new positions (rings get their first position appended
-    again here).  Raises :class:`FormatError` for anything that is not valid
+    again here).  Raises :class:`~subdiv.errors.FormatError` for anything that is not valid
     GeoJSON geometry.
+
+    Examples
+    --------
+    >>> double = lambda points, closed, where: [[2 * x for x in p] for p in points]
+    >>> map_geometry({"type": "LineString", "coordinates": [[0, 0], [1, 1]]}, double)
+    {'type': 'LineString', 'coordinates': [[0, 0], [2, 2]]}
+    >>> map_geometry({"type": "Circle"}, double)
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: geometry: unknown geometry type 'Circle' (known: Point, MultiPoint, LineString, MultiLineString, Polygon, MultiPolygon, GeometryCollection)
     """
     if depth > _MAX_DEPTH:
         raise FormatError(f"{where}: GeometryCollections nested too deeply")
@@ -141,7 +161,17 @@ def _close(points):
 
 
 def map_feature(f, curve, where: str):
-    """:func:`map_geometry` on a Feature's geometry; the rest of the Feature is kept."""
+    """:func:`map_geometry` on a Feature's geometry; the rest of the Feature is kept.
+
+    Examples
+    --------
+    >>> import json
+    >>> square = json.dumps({"type": "Feature", "properties": {"name": "sq"}, "geometry": {"type": "Polygon",
+    ...                      "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}})
+    >>> same = lambda points, closed, where: points
+    >>> map_feature(json.loads(square), same, "feature 0")["properties"]
+    {'name': 'sq'}
+    """
     if not isinstance(f, dict) or f.get("type") != "Feature":
         raise FormatError(f"{where}: expected a Feature, got {_type_name(f)}")
     if "geometry" not in f:
@@ -160,7 +190,16 @@ def _type_name(obj) -> str:
 
 
 def map_top(obj, curve, name: str):
-    """Walk a FeatureCollection, Feature or bare geometry."""
+    """Walk a FeatureCollection, Feature or bare geometry.
+
+    Examples
+    --------
+    >>> _ = map_top({"type": "FeatureCollection", "features": []}, None, "in.geojson")
+    >>> map_top([], None, "in.geojson")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: in.geojson: GeoJSON must be an object, got list
+    """
     if not isinstance(obj, dict):
         raise FormatError(f"{name}: GeoJSON must be an object, got {type(obj).__name__}")
     kind = obj.get("type")
@@ -180,6 +219,15 @@ def map_top(obj, curve, name: str):
 
 
 def parse_json(text: str, name: str):
+    """``json.loads`` whose failures are :class:`~subdiv.errors.FormatError` naming the file.
+
+    Examples
+    --------
+    >>> parse_json("{", "in.geojson")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: in.geojson: malformed JSON: Expecting property name enclosed in double quotes (line 1, column 2)
+    """
     try:
         return json.loads(text, parse_constant=float)
     except json.JSONDecodeError as exc:
@@ -200,7 +248,19 @@ def _collector(curves, closed, where):
 
 
 def read_geojson(text: str, name: str) -> Document:
-    """A FeatureCollection, a Feature or a bare geometry."""
+    """A FeatureCollection, a Feature or a bare geometry.
+
+    Examples
+    --------
+    A polygon ring is one closed curve, read without its repeated last position:
+
+    >>> import json
+    >>> square = json.dumps({"type": "Feature", "properties": {"name": "sq"}, "geometry": {"type": "Polygon",
+    ...                      "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}})
+    >>> doc = read_geojson(square, "in.geojson")
+    >>> doc.curves[0].tolist(), doc.closed
+    ([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], [True])
+    """
     obj = parse_json(text, name)
     curves, closed, where = [], [], []
     map_top(obj, _collector(curves, closed, where), name)
@@ -208,7 +268,17 @@ def read_geojson(text: str, name: str) -> Document:
 
 
 def read_geojson_lines(text: str, name: str) -> Document:
-    """One Feature per line (GeoJSON text sequences' record separators allowed); blank lines ignored."""
+    """One Feature per line (GeoJSON text sequences' record separators allowed); blank lines ignored.
+
+    Examples
+    --------
+    >>> import json
+    >>> square = json.dumps({"type": "Feature", "properties": {"name": "sq"}, "geometry": {"type": "Polygon",
+    ...                      "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}})
+    >>> doc = read_geojson_lines(square + "\\n\\n" + square, "in.geojsonl")
+    >>> len(doc.curves), doc.source.lines
+    (2, True)
+    """
     curves, closed, where, feats = [], [], [], []
     for lineno, line in enumerate(text.splitlines(), start=1):
         line = line.strip().lstrip("\x1e")
@@ -237,7 +307,19 @@ def _source_of(doc: Document):
 
 
 def rebuild(doc: Document, curves: list):
-    """The document's GeoJSON object with ``curves`` in place of its lines and rings."""
+    """The document's GeoJSON object with ``curves`` in place of its lines and rings.
+
+    Returns the source and the new object; the ring is closed again on the way out.
+
+    Examples
+    --------
+    >>> import json
+    >>> square = json.dumps({"type": "Feature", "properties": {"name": "sq"}, "geometry": {"type": "Polygon",
+    ...                      "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}})
+    >>> doc = read_geojson(square, "in.geojson")
+    >>> rebuild(doc, [2 * doc.curves[0]])[1]["geometry"]["coordinates"]
+    [[[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]]
+    """
     src = _source_of(doc)
     it = iter(curves)
 
@@ -256,16 +338,45 @@ def _check_coords(curves):
 
 
 def write_geojson(doc: Document, curves: list, options: dict) -> str:
+    """The input's GeoJSON with refined coordinates; properties and ids are kept, ``bbox`` dropped.
+
+    Examples
+    --------
+    >>> import json
+    >>> square = json.dumps({"type": "Feature", "properties": {"name": "sq"}, "geometry": {"type": "Polygon",
+    ...                      "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}})
+    >>> doc = read_geojson(square, "in.geojson")
+    >>> json.loads(write_geojson(doc, [doc.curves[0] + 1], {}))["properties"]
+    {'name': 'sq'}
+    """
     _check_coords(curves)
     return json.dumps(rebuild(doc, curves)[1]) + "\n"
 
 
 def write_lines_of(obj) -> str:
+    """A FeatureCollection (or one Feature) as GeoJSON-lines text, one Feature per line.
+
+    Examples
+    --------
+    >>> write_lines_of({"type": "FeatureCollection", "features": [{"type": "Feature", "geometry": None}]})
+    '{"type": "Feature", "geometry": null}\\n'
+    """
     feats = obj["features"] if obj.get("type") == "FeatureCollection" else [obj]
     return "".join(json.dumps(f) + "\n" for f in feats)
 
 
 def write_geojson_lines(doc: Document, curves: list, options: dict) -> str:
+    """Like :func:`write_geojson`, one Feature per line.
+
+    Examples
+    --------
+    >>> import json
+    >>> square = json.dumps({"type": "Feature", "properties": {"name": "sq"}, "geometry": {"type": "Polygon",
+    ...                      "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]]}})
+    >>> doc = read_geojson_lines(square + "\\n" + square, "in.geojsonl")
+    >>> len(write_geojson_lines(doc, doc.curves, {}).splitlines())
+    2
+    """
     _check_coords(curves)
     return write_lines_of(rebuild(doc, curves)[1])
 

@@ -25,7 +25,16 @@ def _path(points, closed: bool) -> str:
 
 
 def write_svg(doc: Document, curves: list, options: dict) -> str:
-    """One ``<path>`` per curve; ``options["control"]`` adds the control polygons (dashed) and points."""
+    """One ``<path>`` per curve; ``options["control"]`` adds the control polygons (dashed) and points.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> svg = write_svg(Document([square], [True]), [square], {"control": True})
+    >>> svg.count("<path"), svg.count("<circle"), "Z" in svg  # curve + control polygon, 4 points, closed
+    (2, 4, True)
+    """
     control = bool(options.get("control"))
     if not curves:
         raise FormatError("nothing to draw: the input has no curves")

@@ -259,6 +259,14 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, verbose: bool = Fa
     """Run the playground until interrupted (``subdiv serve``).
 
     ``ready``, if given, is called with the URL once the socket is bound.
+
+    Examples
+    --------
+    Blocking, so not run here; :func:`start_in_thread` is the non-blocking
+    form for tests and notebooks.
+
+    >>> serve(port=8765, ready=print)  # doctest: +SKIP
+    http://127.0.0.1:8765/
     """
     srv = make_server(host, port, verbose)
     url = f"http://{_url_host(srv.server_address[0])}:{srv.server_address[1]}/"

@@ -19,10 +19,8 @@ from ..limits import check_output_size
 from . import fast, reference
 from .plan import BOUNDARIES, Step, reflect_schedule
 from .validate import as_levels, as_points
-from .limit import limit_points
 
-__all__ = ["refine", "refine_many", "output_count", "min_points", "limit_points", "BOUNDARIES", "Step",
-           "backend"]
+__all__ = ["refine", "refine_many", "output_count", "min_points", "BOUNDARIES", "Step", "backend"]
 
 DEFAULT_BOUNDARY = "reflect"
 _MIN_CLOSED = 3

@@ -10,7 +10,18 @@ MESH_FORMATS = (".obj", ".stl", ".glb")
 
 
 def encode_mesh(mesh, ext: str, comment: str = ""):
-    """The file contents of ``mesh`` in the format of extension ``ext``."""
+    """The file contents of ``mesh`` in the format of extension ``ext``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from subdiv.surface.mesh import Mesh
+    >>> square = Mesh(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]), np.array([[0, 1, 2, 3]]),
+    ...               np.tile([0.0, 0, 1], (4, 1)))
+    >>> text = encode_mesh(square, ".obj", "square")
+    >>> [line for line in text.splitlines() if line.startswith("f ")]
+    ['f 1//1 2//2 3//3 4//4']
+    """
     ext = ext.lower()
     if ext == ".obj":
         from .obj import encode_obj

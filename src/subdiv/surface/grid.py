@@ -82,7 +82,17 @@ def as_grid(grid) -> np.ndarray:
 
 
 def as_closed(value, name: str) -> bool:
-    """A closure flag: True or False only (``"no"`` or ``0.5`` would silently mean True)."""
+    """A closure flag: True or False only (``"no"`` or ``0.5`` would silently mean True).
+
+    Examples
+    --------
+    >>> as_closed(1, "closed_u")
+    True
+    >>> as_closed("no", "closed_u")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.PointsError: closed_u must be True or False, got 'no'
+    """
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, numbers.Integral) and value in (0, 1):
@@ -97,6 +107,17 @@ def check_seam(G: np.ndarray, axis: int, name: str) -> None:
     twice; refining it as closed would put a zero-length edge into every
     level and a kink into the limit surface, a wrong answer that looks
     almost right.  The repeat must be dropped instead.
+
+    Examples
+    --------
+    >>> G = np.zeros((4, 3, 3))
+    >>> G[:, :, 0] = np.arange(4)[:, None]
+    >>> check_seam(G, 0, "closed_u")  # distinct rows: fine
+    >>> G[-1] = G[0]
+    >>> check_seam(G, 0, "closed_u")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.PointsError: closed_u=True but the last row of the grid repeats the first; a closed direction lists the seam once: drop the duplicate row
     """
     first = np.take(G, 0, axis=axis)
     last = np.take(G, -1, axis=axis)

@@ -21,14 +21,29 @@ __all__ = ["Mesh", "grid_mesh"]
 
 @dataclass(frozen=True)
 class Mesh:
-    """Vertices ``(V, 3)``, faces ``(F, 3)`` or ``(F, 4)`` (vertex indices), unit normals ``(V, 3)``."""
+    """Vertices ``(V, 3)``, faces ``(F, 3)`` or ``(F, 4)`` (vertex indices), unit normals ``(V, 3)``.
+
+    Examples
+    --------
+    >>> square = Mesh(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]), np.array([[0, 1, 2, 3]]),
+    ...               np.tile([0.0, 0, 1], (4, 1)))
+    >>> square.faces.shape
+    (1, 4)
+    """
 
     vertices: np.ndarray
     faces: np.ndarray
     normals: np.ndarray
 
     def triangles(self) -> np.ndarray:
-        """Faces as triangles; each quad splits along its ``(i, j)-(i+1, j+1)`` diagonal."""
+        """Faces as triangles; each quad splits along its ``(i, j)-(i+1, j+1)`` diagonal.
+
+        Examples
+        --------
+        >>> Mesh(np.zeros((4, 3)), np.array([[0, 1, 2, 3]]), np.zeros((4, 3))).triangles()
+        array([[0, 1, 2],
+               [0, 2, 3]])
+        """
         if self.faces.shape[1] == 3:
             return self.faces
         f = self.faces

@@ -28,7 +28,13 @@ _AXES = {0: ("u", "rows (axis 0)"), 1: ("v", "columns (axis 1)")}
 
 
 def as_scheme(s, what: str = "scheme") -> Scheme:
-    """A :class:`~subdiv.Scheme`, or a registry name made into one."""
+    """A :class:`~subdiv.Scheme`, or a registry name made into one.
+
+    Examples
+    --------
+    >>> as_scheme("dlg")
+    Scheme('dlg', w=1/16)
+    """
     if isinstance(s, Scheme):
         return s
     if isinstance(s, str):

@@ -81,7 +81,15 @@ def _sides(n, what) -> int:
 
 
 def trig_scheme(sides: int, normalize: bool = True) -> Scheme:
-    """``siddiqi-younis`` with the alpha of a regular ``sides``-gon."""
+    """``siddiqi-younis`` with the alpha of a regular ``sides``-gon.
+
+    Examples
+    --------
+    >>> import math
+    >>> s = trig_scheme(6)
+    >>> s.name, s.params["alpha"] == math.pi / 6
+    ('siddiqi-younis', True)
+    """
     from ..registry import scheme
 
     return scheme(SCHEME, alpha=polygon_alpha(sides), normalize=normalize)
@@ -311,12 +319,27 @@ def cylinder(radius, height, sides: int = 16, rows: int = 5, levels=4) -> Design
 
 
 def torus_distance(points, major: float, minor: float) -> np.ndarray:
-    """Distance of each point ``(..., 3)`` to the torus of radii ``major``, ``minor`` about z."""
+    """Distance of each point ``(..., 3)`` to the torus of radii ``major``, ``minor`` about z.
+
+    Examples
+    --------
+    The outer equator point ``(3, 0, 0)`` and the top point ``(2, 0, 1)`` of the
+    torus with radii 2 and 1 lie on it; the centre is ``major - minor`` away:
+
+    >>> torus_distance([[3, 0, 0], [2, 0, 1], [0, 0, 0]], 2.0, 1.0)
+    array([0., 0., 1.])
+    """
     P = np.asarray(points, dtype=float)
     return np.abs(np.hypot(np.hypot(P[..., 0], P[..., 1]) - major, P[..., 2]) - minor)
 
 
 def cylinder_distance(points, radius: float) -> np.ndarray:
-    """Distance of each point ``(..., 3)`` to the infinite cylinder ``hypot(x, y) = radius``."""
+    """Distance of each point ``(..., 3)`` to the infinite cylinder ``hypot(x, y) = radius``.
+
+    Examples
+    --------
+    >>> cylinder_distance([[0, 3, 5], [2, 0, -1]], 2.0)
+    array([1., 0.])
+    """
     P = np.asarray(points, dtype=float)
     return np.abs(np.hypot(P[..., 0], P[..., 1]) - radius)

@@ -15,7 +15,17 @@ _RECORD = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")]
 
 
 def facet_normals(V: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    """Unit normals of triangles (zero for degenerate ones, as STL readers expect)."""
+    """Unit normals of triangles (zero for degenerate ones, as STL readers expect).
+
+    Examples
+    --------
+    A counter-clockwise triangle in the xy plane faces +z; a repeated vertex has no normal:
+
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> facet_normals(V, np.array([[0, 1, 2], [0, 0, 1]]))
+    array([[0., 0., 1.],
+           [0., 0., 0.]])
+    """
     p = V[tris]
     n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     length = np.linalg.norm(n, axis=1)

@@ -75,8 +75,8 @@ class Step:
 
         Examples
         --------
-    >>> from subdiv.mask import Mask
-    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> from subdiv.mask import Mask
+        >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
         >>> chaikin.dual
         True
         """
@@ -89,8 +89,8 @@ class Step:
         --------
         Chaikin's rules read ``p_(i-1) .. p_(i+1)``: one point beyond each end, plus one:
 
-    >>> from subdiv.mask import Mask
-    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> from subdiv.mask import Mask
+        >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
         >>> chaikin.reach()
         2
         """
@@ -106,8 +106,8 @@ class Step:
         On 4 points Chaikin's complete outputs are 1 (odd, reads ``p_0, p_1``)
         to 6 (even, reads ``p_2, p_3``): two per edge.
 
-    >>> from subdiv.mask import Mask
-    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> from subdiv.mask import Mask
+        >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
         >>> chaikin.trim_range(4)
         (1, 6)
         """
@@ -128,8 +128,8 @@ class Step:
 
         Examples
         --------
-    >>> from subdiv.mask import Mask
-    >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
+        >>> from subdiv.mask import Mask
+        >>> chaikin = Step.of(Mask(["1/4", "3/4", "3/4", "1/4"], start=-1))
         >>> chaikin.trim_count(4), chaikin.trim_count(1)
         (6, 0)
         """

@@ -262,7 +262,7 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, verbose: bool = Fa
 
     Examples
     --------
-    Blocking, so not run here; :func:`start_in_thread` is the non-blocking
+    Blocking, so not run here; ``start_in_thread()`` is the non-blocking
     form for tests and notebooks.
 
     >>> serve(port=8765, ready=print)  # doctest: +SKIP

@@ -260,6 +260,9 @@ def test_float_overflow_is_an_error_not_inf(mode):
     with pytest.raises(PointsError, match="refined coordinates overflow float64"):
         s.refine_many([np.zeros((5, 2)), huge], 2, closed=mode == "closed",
                       boundary=None if mode == "closed" else mode)
+    many = np.tile(huge, (700, 1))   # output over 16384 values: the bound path, then the scan
+    with pytest.raises(PointsError, match="refined coordinates overflow float64"):
+        _call(s, many, 2, mode)
     big = huge / 1e10   # large but far from overflow: the fast bound lets it through unscanned
     np.testing.assert_allclose(_call(s, big, 2, mode), _ref(s, big, 2, mode), rtol=0, atol=1e-12 * 1.7e298)
 

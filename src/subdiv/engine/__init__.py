@@ -245,9 +245,18 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
 
 
 def _check_finite(setting, X, out) -> None:
-    # inputs are checked finite, so a non-finite output is float64 overflow
-    if setting.may_overflow(X) and not np.isfinite(out).all():
-        raise PointsError("refined coordinates overflow float64; scale the control points (or the mask) down")
+    """Inputs are checked finite, so a non-finite output is float64 overflow: report it.
+
+    Large outputs first try the a-priori bound (a pass over the input only);
+    then one sum decides, since any inf or NaN makes it non-finite (a finite
+    sum that overflows only sends us to the exact scan).
+    """
+    if out.size > 16384 and not setting.may_overflow(X):
+        return
+    with np.errstate(over="ignore", invalid="ignore"):
+        if np.isfinite(out.sum()) or np.isfinite(out).all():
+            return
+    raise PointsError("refined coordinates overflow float64; scale the control points (or the mask) down")
 
 
 def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> None:

@@ -120,7 +120,7 @@ class ClosedPlan:
         last = len(plan) - 1
         for k, (t, idx, segs) in enumerate(plan):
             dst = out if k == last else np.empty((len(X) * t.P, X.shape[1]))
-            _run(t, X[idx], segs, dst, stream and k == last)
+            _run(t, np.take(X, idx, axis=0), segs, dst, stream and k == last)  # take: faster than X[idx]
             X = dst
 
     def run(self, X, starts, ns, out, out_starts) -> None:
@@ -135,7 +135,7 @@ class ClosedPlan:
                 ext_starts = _starts(E)
                 local = np.arange(int(E.sum())) - np.repeat(ext_starts, E)
                 idx = np.repeat(starts, E) + (local + t.off) % np.repeat(ns, E)
-            ext = X[idx]
+            ext = np.take(X, idx, axis=0)
             if k == len(self.tables) - 1:
                 dst, dst_starts = out, out_starts
             else:

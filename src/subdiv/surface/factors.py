@@ -32,6 +32,17 @@ def level_factors(scheme, sides: int, level: int) -> tuple:
 
     The level-``level`` polygon of a regular ``sides``-gon has
     ``sides * 2**level`` vertices; only an arc of it is refined here.
+
+    Examples
+    --------
+    The hexagon's first step against the closed form ``(1 + 2 cos t) / (3 cos(t/2))``
+    at ``t = pi/3``, i.e. ``4 / (3 sqrt 3)``:
+
+    >>> import math, subdiv
+    >>> s = subdiv.scheme("siddiqi-younis", alpha=math.pi / 6)
+    >>> lam, sigma = level_factors(s, 6, 0)
+    >>> abs(lam - 4 / (3 * math.sqrt(3))) < 1e-14, abs(sigma - 1) < 1e-14
+    (True, True)
     """
     theta = 2 * np.pi / (sides * 2.0 ** level)
     t = theta * np.arange(_ARC_POINTS)

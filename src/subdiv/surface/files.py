@@ -28,6 +28,14 @@ def read_grid(path: str) -> np.ndarray:
 
     Raises :class:`FormatError` for unreadable files and :class:`PointsError`
     (naming the row or point) for ragged or non-finite grids.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "grid.json")
+    >>> _ = open(path, "w").write('{"grid": [[[0, 0, 0], [1, 0, 0]], [[0, 1, 0], [1, 1, 1]]]}')
+    >>> read_grid(path).shape
+    (2, 2, 3)
     """
     from .grid import as_grid
 
@@ -83,7 +91,17 @@ def _check_json_numbers(data, path: str) -> None:
 
 def write_output(path: str, ext: str, grid: np.ndarray, closed_u: bool, closed_v: bool,
                  triangles: bool = False, comment: str = "") -> None:
-    """Write a refined grid as a mesh (``.obj/.stl/.glb``) or as a grid (``.json/.npy``), atomically."""
+    """Write a refined grid as a mesh (``.obj/.stl/.glb``) or as a grid (``.json/.npy``), atomically.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> G = np.arange(24.0).reshape(2, 4, 3)
+    >>> path = os.path.join(tempfile.mkdtemp(), "grid.npy")
+    >>> write_output(path, ".npy", G, False, False)
+    >>> bool((read_grid(path) == G).all())
+    True
+    """
     from ..io.atomic import write_text_atomic
 
     if ext == ".json":

@@ -38,7 +38,14 @@ SCHEME = "siddiqi-younis"
 
 @dataclass(frozen=True)
 class Design:
-    """A control grid with the settings it was designed for; :meth:`refine` gives the exact surface."""
+    """A control grid with the settings it was designed for; :meth:`refine` gives the exact surface.
+
+    Examples
+    --------
+    >>> d = torus(2.0, 0.5, (6, 6), levels=3)
+    >>> d.grid.shape, d.levels, d.closed_u and d.closed_v
+    ((6, 6, 3), 3, True)
+    """
 
     grid: np.ndarray
     scheme_u: Scheme
@@ -48,7 +55,18 @@ class Design:
     levels: int | None  # None: designed for the limit surface
 
     def refine(self, levels: int | None = None) -> np.ndarray:
-        """The refined grid (default: the designed number of levels)."""
+        """The refined grid (default: the designed number of levels).
+
+        Examples
+        --------
+        Each closed direction doubles per level; at the designed level the
+        points lie on the torus to rounding:
+
+        >>> d = torus(2.0, 0.5, (6, 6), levels=3)
+        >>> S = d.refine()
+        >>> S.shape, bool(torus_distance(S, 2.0, 0.5).max() < 1e-13)
+        ((48, 48, 3), True)
+        """
         from .refine import refine
 
         k = self.levels if levels is None else levels

@@ -154,7 +154,13 @@ class Closeness:
     max_vertex_distance: float
 
     def to_dict(self) -> dict:
-        """The three fields as a dict (JSON-safe)."""
+        """The three fields as a dict (JSON-safe).
+
+        Examples
+        --------
+        >>> Closeness("dfh", 0.25, 0.5).to_dict()
+        {'scheme': 'dfh', 'hausdorff': 0.25, 'max_vertex_distance': 0.5}
+        """
         return {"scheme": self.scheme, "hausdorff": self.hausdorff, "max_vertex_distance": self.max_vertex_distance}
 
 

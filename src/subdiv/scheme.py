@@ -36,7 +36,13 @@ class Param:
     check: Callable[[Any], None] | None = None
 
     def describe(self) -> dict:
-        """The declaration as JSON-safe strings (what ``subdiv schemes --json`` lists)."""
+        """The declaration as JSON-safe strings (what ``subdiv schemes --json`` lists).
+
+        Examples
+        --------
+        >>> Param("degree", "int", 3).describe()["default"]
+        '3'
+        """
         return {"name": self.name, "kind": self.kind, "default": str(self.default), "doc": self.doc}
 
 

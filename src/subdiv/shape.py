@@ -391,12 +391,26 @@ class Verification:
 
     @property
     def preserved(self) -> bool:
-        """True when the shape holds at every level checked."""
+        """True when the shape holds at every level checked.
+
+        Examples
+        --------
+        >>> v = verify_monotone([[0, 0], [1, 1], [2, 3], [3, 4], [4, 5]], "tan4", levels=1)
+        >>> v.preserved
+        True
+        """
         return all(lv.preserved for lv in self.levels)
 
     @property
     def failure(self) -> str:
-        """Where the shape is first lost (empty if it never is)."""
+        """Where the shape is first lost (empty if it never is).
+
+        Examples
+        --------
+        >>> v = verify_monotone([[0, 0], [1, 1], [2, 3], [3, 4], [4, 5]], "tan4", levels=1)
+        >>> v.failure
+        ''
+        """
         for lv in self.levels:
             if not lv.preserved:
                 return f"level {lv.level}: {lv.note}"
@@ -406,7 +420,14 @@ class Verification:
         return self.preserved
 
     def to_dict(self) -> dict:
-        """JSON-safe fields, one entry per level."""
+        """JSON-safe fields, one entry per level.
+
+        Examples
+        --------
+        >>> v = verify_monotone([[0, 0], [1, 1], [2, 3], [3, 4], [4, 5]], "tan4", levels=1)
+        >>> [lv["points"] for lv in v.to_dict()["levels"]]  # "trim": 4-point rules, 2 (5 - 3) outputs
+        [5, 4]
+        """
         return {"shape": self.shape, "scheme": self.scheme, "preserved": self.preserved, "failure": self.failure,
                 "levels": [vars(lv) for lv in self.levels]}
 

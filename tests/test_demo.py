@@ -3,6 +3,7 @@
 import io
 import os
 import re
+import time
 
 import numpy as np
 import pytest
@@ -114,12 +115,24 @@ def test_failure_leaves_nothing_partial(tmp_path, monkeypatch):
 
 def test_progress_bar_on_a_terminal(tmp_path, monkeypatch):
     real = dict(demo_mod.STEPS)["curvature"]
-    monkeypatch.setattr(demo_mod, "STEPS", (("curvature", real),))
+    seen = {}
+
+    def second(doc, out):  # what the terminal shows while this step runs
+        seen["while second"] = stream.getvalue().rsplit("\r", 1)[-1]
+        real(doc, out)
+
+    def first(doc, out):
+        time.sleep(0.1)  # longer than the bar's redraw throttle (50 ms), as every real step is
+
+    monkeypatch.setattr(demo_mod, "STEPS", (("first", first), ("second", second)))
     stream = io.StringIO()
-    with Progress(2, "subdiv demo", enabled=True, stream=stream) as bar:
+    with Progress(3, "subdiv demo", enabled=True, stream=stream) as bar:
         names = demo_mod.build_demo(str(tmp_path / "o"), progress=bar)
     text = stream.getvalue()
-    assert "subdiv demo [" in text and "2/2" in text and "curvature" in text
+    assert "subdiv demo [" in text and "3/3" in text
+    # the running step is named, not the finished one
+    assert "1/3" in seen["while second"] and "second" in seen["while second"]
+    assert "first" not in seen["while second"]
     assert {"curvature.png", "curvature_combs.svg", "report.md", "report.html"} <= set(names)
     assert oct(os.stat(tmp_path / "o" / "report.html").st_mode & 0o044) != "0o0"  # readable by others
 
@@ -136,3 +149,137 @@ def test_document_rendering_escapes(tmp_path):
     html = d.to_html(str(tmp_path))
     assert "<code>a|b</code> &amp; &lt;c&gt;" in html and "<td>&lt;x&gt;</td>" in html
     assert "<caption>Cap</caption>" in html and 'class="na"' in html and "<h1>T &lt;1&gt;</h1>" in html
+
+
+# -- what a referee checks on every figure ------------------------------------------------------
+
+def _captured_figures(monkeypatch, tmp_path):
+    """Run every demo figure function with save_figure replaced by a recorder of the live figures."""
+    pytest.importorskip("matplotlib")
+    import subdiv.figures.common as common
+    from subdiv.figures import curvature, seed000, seed001, surface
+
+    figs = {}
+
+    def keep(fig, stem, **kw):
+        figs[os.path.basename(stem)] = fig
+        return [stem + ".png", stem + ".svg"]
+
+    for mod in (common, seed000, seed001, curvature):
+        monkeypatch.setattr(mod, "save_figure", keep, raising=False)
+    seed000.all_figures(str(tmp_path))
+    seed001.all_figures(str(tmp_path))
+    curvature.all_figures(str(tmp_path))
+    surface.figure_torus(str(tmp_path))
+    return figs
+
+
+def _is_3d(ax):
+    return ax.name == "3d"
+
+
+def test_every_panel_is_labelled_and_no_legend_hides_data(monkeypatch, tmp_path):
+    import matplotlib.pyplot as plt
+
+    figs = _captured_figures(monkeypatch, tmp_path)
+    assert {"seed000_figure1", "seed000_figure2", "seed000_figure3", "seed000_figure4", "seed001_figure1",
+            "seed001_figure2", "curvature", "curvature_combs", "surface_torus"} <= set(figs)
+    try:
+        for name, fig in figs.items():
+            fig.canvas.draw()
+            renderer = fig.canvas.get_renderer()
+            fig_box = fig.bbox
+            for ax in fig.axes:
+                if _is_3d(ax):
+                    continue
+                where = f"{name}: panel {ax.get_title()!r}"
+                assert ax.get_xlabel().strip() and ax.get_ylabel().strip(), f"{where} lacks an axis label"
+                assert ax.get_title().strip(), f"{where} has no title"
+                leg = ax.get_legend()
+                if leg is None:
+                    continue
+                box = leg.get_window_extent(renderer)
+                for line in ax.get_lines():
+                    xy = line.get_xydata()
+                    if len(xy) == 0 or not line.get_visible():
+                        continue
+                    pts = ax.transData.transform(xy)
+                    inside = ((pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0)
+                              & (pts[:, 1] < box.y1))
+                    assert not inside.any(), f"{where}: the legend covers {int(inside.sum())} points of {line.get_label()!r}"
+            # nothing drawn outside the canvas: the tight bounding box contains every title
+            for t in [fig._suptitle] if fig._suptitle is not None else []:
+                bb = t.get_window_extent(renderer)
+                assert bb.width < fig_box.width * 1.01, f"{name}: the title is wider than the figure"
+    finally:
+        for fig in figs.values():
+            plt.close(fig)
+
+
+def test_curves_are_drawn_with_equal_aspect(monkeypatch, tmp_path):
+    import matplotlib.pyplot as plt
+
+    figs = _captured_figures(monkeypatch, tmp_path)
+    try:
+        for name in ("seed000_figure1", "seed000_figure4", "seed001_figure1", "curvature_combs"):
+            for ax in figs[name].axes:
+                assert ax.get_aspect() == 1.0, f"{name}: {ax.get_title()!r} is not drawn to scale"
+        # seed 001 Figure 2: the three curve panels share one window, so the raw weights' scaling is seen
+        curve_axes = [ax for ax in figs["seed001_figure2"].axes if ax.get_aspect() == 1.0]
+        assert len(curve_axes) == 3
+        assert len({ax.get_xlim() for ax in curve_axes}) == 1 and len({ax.get_ylim() for ax in curve_axes}) == 1
+    finally:
+        for fig in figs.values():
+            plt.close(fig)
+
+
+def _row(md, start):
+    rows = [line for line in md.splitlines() if line.startswith(start)]
+    assert len(rows) >= 1, start
+    return rows
+
+
+def test_non_stationary_rows_do_not_quote_the_level_0_mask(demo_dir):
+    # The level-0 mask of Siddiqi-Younis is a float mask with a(-1) != 0: a Theorem-3 "proof" from it
+    # is of C^0 for one level only; the scheme's smoothness comes from asymptotic equivalence.
+    out, _ = demo_dir
+    md = (out / "report.md").read_text()
+    proof, repro = _row(md, "| Siddiqi-Younis (non-stationary) |")
+    assert "Theorem 3, order 0" not in proof and "0.5022" not in proof
+    assert "asymptotic equivalence" in proof and "numerical estimate, not an exact proof" in proof
+    assert "C^4 (seed 001)" in proof  # the paper's claim stays visible next to it
+    assert "for every level mask" in repro
+    # stationary rows keep their exact proofs, e.g. scheme (5): L = 1, ||S_4/2|| = 17/19
+    assert "norm 17/19 < 1" in _row(md, "| scheme (5) = tan(u=1, v=0) |")[0]
+
+
+def _tan_symbol():
+    """a(z) of scheme (4) typed from SPEC eq. 4 (not from the registry), coefficients affine in u, v."""
+    import sympy as sp
+
+    u, v = sp.symbols("u v")
+    R = sp.Rational
+    even = [R(9, 256) * v, R(21, 64) * v - R(7, 608) * u, 1 - R(153, 608) * u - R(65, 128) * v,
+            R(175, 608) * u + R(9, 64) * v, R(1, 256) * v - R(15, 608) * u]
+    odd = [R(1, 256) * v, R(-1, 16) + R(23, 608) * u + R(13, 64) * v, R(9, 16) - R(167, 608) * u - R(9, 128) * v,
+           R(9, 16) + R(113, 608) * u - R(15, 64) * v, R(-1, 16) + R(31, 608) * u + R(25, 256) * v]
+    z = sp.symbols("z")
+    a = sum(e * z ** (-2 * (-2 + m)) for m, e in enumerate(even)) + sum(o * z ** (1 - 2 * (-2 + m))
+                                                                       for m, o in enumerate(odd))
+    return u, v, z, sp.expand(a * z ** 5)  # a polynomial with the same roots at z = -1
+
+
+def test_regions_table_against_the_paper_and_divisibility(demo_dir):
+    import sympy as sp
+
+    out, _ = demo_dir
+    md = (out / "report.md").read_text()
+    # C^3 on u + v = 1: the paper's own interval (seed 000, proof of Theorem 4, item 4)
+    assert "on u + v = 1: -32/329 < v < 576/329" in _row(md, "| C^3 | polygon |")[0]
+    # C^5..C^7 need (1+z)^6 | a(z); solve that independently: a^(j)(-1) = 0 for j = 0..5
+    u, v, z, a = _tan_symbol()
+    eqs = [sp.diff(a, z, j).subs(z, -1) for j in range(6)]
+    assert sp.solve(eqs, [u, v], dict=True) == [{u: 0, v: 1}]
+    for n in (5, 6, 7):
+        assert "only the point u = 0, v = 1" in _row(md, f"| C^{n} | point |")[0]
+    assert _row(md, "| C^8 | empty |")

@@ -62,9 +62,11 @@ def curvature_plot(outdir: str, polygon=None, stem: str = "curvature") -> list:
         ax.plot(t[order], curvature(C)[order], color=f"C{k}", lw=1.5, label=_TITLES[name])
     ax.axhline(0, color="0.6", lw=0.8)
     ax.set_xlabel("parameter t (control point index)")
-    ax.set_ylabel("signed curvature  kappa")
-    ax.set_title("Curvature of the limit curves on the same closed polygon", fontsize=11)
-    ax.legend(fontsize=9)
+    ax.set_ylabel("signed curvature kappa")
+    ax.set_xlim(0, len(P))
+    ax.set_title("Curvature of the three limit curves (level 7) on the same closed polygon", fontsize=11)
+    # Outside the axes: inside, it covered a curvature peak at t = n.
+    ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     return save_figure(fig, os.path.join(outdir, stem))
 
 

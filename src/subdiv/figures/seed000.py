@@ -94,11 +94,11 @@ def figure1(outdir: str) -> list:
             C = scheme("tan", u=u, v=v).refine(P, LEVELS)
             ax = axes[row, col]
             _draw(ax, P, C, True, f"limit curve of scheme (4) (level {LEVELS})")
-            ax.set_title(f"({'abcdef'[3 * row + col]}) u = {u}, v = {v} ({smooth})", fontsize=10)
+            note = "\nmask not symmetric (the u- and v-parts are centred half a step apart)" if u == v else ""
+            ax.set_title(f"({'abcdef'[3 * row + col]}) u = {u}, v = {v} ({smooth}){note}", fontsize=9)
             ax.set_aspect("equal")
     _legend_below(fig, axes)
-    fig.suptitle("Scheme (4) of Tan-Wang-Shi: C^3 and C^7 limit curves; (b, e): the mask for u = v = 1/2 is "
-                 "not symmetric (the u- and v-parts are centred half a step apart)", fontsize=11, y=1.04)
+    fig.suptitle("Scheme (4) of Tan-Wang-Shi on two closed polygons: C^3 and C^7 limit curves", fontsize=12, y=1.03)
     return save_figure(fig, _stem(outdir, "seed000_figure1"))
 
 
@@ -126,12 +126,17 @@ def figure3(outdir: str) -> list:
 
     Open data are refined with ``boundary="trim"`` (only points the data
     determine): point reflection at the ends would turn convex data concave.
+    The lower row shows ``4^k`` times the second differences of the refined
+    values (equal x spacing ``2^-k``, so this approximates ``f''``): the data
+    are convex exactly where it is positive, which makes a loss of convexity
+    visible that the curve itself hides.
     """
     from ..registry import scheme
     from ..shape import check_convex, verify_convex
 
-    fig, axes = new_figure(3, 1, size=(4.2, 3.8))
-    for k, (ax, (name, P)) in enumerate(zip(axes[0], CONVEX_DATA.items())):
+    fig, axes = new_figure(3, 2, size=(4.2, 3.0), gridspec_kw={"height_ratios": (1.4, 1.0)})
+    for k, (name, P) in enumerate(CONVEX_DATA.items()):
+        ax, ax2 = axes[0, k], axes[1, k]
         C = scheme("tan4").refine(P, LEVELS, closed=False, boundary="trim")
         chk = check_convex(P)
         ok = verify_convex(P, levels=LEVELS).preserved
@@ -139,9 +144,18 @@ def figure3(outdir: str) -> list:
         ax.set_ylabel("f(x)")
         ax.set_title(f"({'abc'[k]}) {name}\nR^0 = {float(chk.ratio):.3g} "
                      f"({'within' if chk.holds else 'outside'} bound); convex: {'yes' if ok else 'no'}", fontsize=9)
-    _legend_below(fig, axes)
-    fig.suptitle("Scheme (5) preserves convexity (Theorem 6); curve drawn where the data determine it",
-                 fontsize=12, y=1.06)
+        d2 = np.diff(C[:, 1], 2) * 4.0 ** LEVELS
+        x = C[1:-1, 0]
+        ax2.plot(x, d2, color="k", lw=1.1, label=f"4^k * second differences of f at level k = {LEVELS}")
+        ax2.fill_between(x, d2, 0, where=d2 <= 0, color="C3", alpha=0.5, lw=0, label="not convex (<= 0)")
+        ax2.axhline(0, color="0.4", lw=0.8)
+        ax2.set_xlim(ax.get_xlim())
+        ax2.set_xlabel("x")
+        ax2.set_ylabel("4^k second differences")
+        ax2.set_title("refined data are convex where this is > 0", fontsize=8)
+    _legend_below(fig, axes, ncol=4)
+    fig.suptitle("Scheme (5) on strictly convex data: convexity kept inside Theorem 6's bound (a, b), lost outside "
+                 "it (c); curve drawn where the data determine it", fontsize=11, y=1.04)
     return save_figure(fig, _stem(outdir, "seed000_figure3"))
 
 

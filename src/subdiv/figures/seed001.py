@@ -149,18 +149,22 @@ def figure1(outdir: str, levels: int = 6) -> list:
     s = conic_scheme(SIDES)
     t = np.linspace(0, 2 * np.pi, 721)
     fig, axes = new_figure(2, 1, size=(4.6, 4.4))
-    cases = [("(a) unit circle", circle_polygon(SIDES, 1.0), np.c_[np.cos(t), np.sin(t)]),
+    rot = np.array([[math.cos(math.pi / 6), math.sin(math.pi / 6)], [-math.sin(math.pi / 6), math.cos(math.pi / 6)]])
+    axes_ab = np.array([1.6, 0.9])
+    cases = [("(a) unit circle", circle_polygon(SIDES, 1.0), np.c_[np.cos(t), np.sin(t)], np.eye(2), np.ones(2)),
              ("(b) ellipse, semi-axes 1.6 and 0.9, rotated 30 deg",
-              ellipse_polygon(SIDES, (1.6, 0.9), rotation=math.pi / 6),
-              (np.c_[1.6 * np.cos(t), 0.9 * np.sin(t)]
-               @ np.array([[math.cos(math.pi / 6), math.sin(math.pi / 6)],
-                           [-math.sin(math.pi / 6), math.cos(math.pi / 6)]])))]
-    for ax, (title, P, exact) in zip(axes[0], cases):
+              ellipse_polygon(SIDES, tuple(axes_ab), rotation=math.pi / 6),
+              np.c_[axes_ab[0] * np.cos(t), axes_ab[1] * np.sin(t)] @ rot, rot, axes_ab)]
+    for ax, (title, P, exact, M, ab) in zip(axes[0], cases):
         C = s.refine(P, levels)
+        # Undo the affine map (rot is orthogonal); then the conic is the unit circle and |q| - 1 is the
+        # error in the units of the report's reproduction table.
+        q = (C @ M.T) / ab
+        title += f"\nlevel {levels}: max | |q| - 1 | = {np.abs(np.hypot(*q.T) - 1).max():.1e} (unit-circle frame)"
         ax.plot(*_closed(P).T, ":o", color="0.45", ms=3.5, lw=1.2, label="control polygon (hexagon)")
         ax.plot(*exact.T, "-", color="C1", lw=4, alpha=0.35, label="exact conic")
         ax.plot(*_closed(C).T, "-", color="C0", lw=1.3, label=f"Siddiqi-Younis, alpha = pi/6, level {levels}")
-        ax.set_title(title, fontsize=10)
+        ax.set_title(title, fontsize=9)
         ax.set_aspect("equal")
         ax.set_xlabel("x")
         ax.set_ylabel("y")
@@ -170,32 +174,64 @@ def figure1(outdir: str, levels: int = 6) -> list:
 
 
 def figure2(outdir: str) -> list:
-    """Limit curves after three steps for four alphas next to Siddiqi-Ahmad (seed 001, Figure 2)."""
+    """Limit curves after three steps for four alphas next to Siddiqi-Ahmad (seed 001, Figure 2).
+
+    Panels (a)-(c) share one window so that the scaling by the raw weights
+    is seen at its true size; panel (d) plots each curve's pointwise distance
+    to Siddiqi-Ahmad on a log scale, because the normalised curves of (b)
+    differ by less than a line width.  Siddiqi-Ahmad is drawn in black, so
+    no colour stands for two curves.
+    """
     from ..registry import scheme
 
     P = FIGURE2_POLYGON
-    fig, axes = new_figure(3, 1, size=(4.3, 4.6))
-    panels = [("(a) Siddiqi-Ahmad [15]", [("Siddiqi-Ahmad", scheme("siddiqi-ahmad"))]),
-              ("(b) Siddiqi-Younis, normalised (default)",
-               [(f"alpha = {n}", scheme("siddiqi-younis", alpha=a)) for n, a in FIGURE2_ALPHAS]),
-              ("(c) Siddiqi-Younis, raw weights (paper)",
-               [(f"alpha = {n}", scheme("siddiqi-younis", alpha=a, normalize=False)) for n, a in FIGURE2_ALPHAS])]
+    fig, axes = new_figure(4, 1, size=(3.9, 4.3))
     sa = scheme("siddiqi-ahmad").refine(P, STEPS)
+    families = {"normalised": [(n, scheme("siddiqi-younis", alpha=a).refine(P, STEPS)) for n, a in FIGURE2_ALPHAS],
+                "raw": [(n, scheme("siddiqi-younis", alpha=a, normalize=False).refine(P, STEPS))
+                        for n, a in FIGURE2_ALPHAS]}
+    panels = [("(a) Siddiqi-Ahmad [15]", []),
+              ("(b) Siddiqi-Younis, normalised (default)", families["normalised"]),
+              ("(c) Siddiqi-Younis, raw weights (paper)", families["raw"])]
+    everything = np.vstack([P, sa] + [C for fam in families.values() for _, C in fam])
+    lo, hi = everything.min(axis=0), everything.max(axis=0)
+    pad = 0.05 * (hi - lo)
     for ax, (title, curves) in zip(axes[0], panels):
         ax.plot(*_closed(P).T, ":o", color="0.45", ms=3.5, lw=1.2, label="control polygon")
-        gap = 0.0
-        for j, (label, s) in enumerate(curves):
-            C = s.refine(P, STEPS)
-            gap = max(gap, float(np.abs(C - sa).max()))
-            ax.plot(*_closed(C).T, "-", lw=1.1, color=f"C{j}", label=label)
-        if len(curves) > 1:  # the same points of Siddiqi-Ahmad, so a pointwise distance is meaningful
+        if not curves:
+            ax.plot(*_closed(sa).T, "-", lw=1.3, color="k", label="Siddiqi-Ahmad [15]")
+        for j, (name, C) in enumerate(curves):
+            ax.plot(*_closed(C).T, "-", lw=1.1, color=f"C{j}", label=f"Siddiqi-Younis, alpha = {name}")
+        if curves:  # the same points of Siddiqi-Ahmad, so a pointwise distance is meaningful
+            gap = max(float(np.abs(C - sa).max()) for _, C in curves)
             title += f"\nmax distance to Siddiqi-Ahmad: {gap:.2g}"
-        ax.set_title(title, fontsize=10)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+        ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
         ax.set_aspect("equal")
         ax.set_xlabel("x")
-        ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle("Three steps on the same polygon; raw weights scale the curve about the origin",
-                 fontsize=11)
+        ax.set_ylabel("y")
+    ax = axes[0, 3]
+    idx = np.arange(len(sa))
+    for style, fam in (("-", "normalised"), ("--", "raw")):
+        for j, (name, C) in enumerate(families[fam]):
+            ax.semilogy(idx, np.hypot(*(C - sa).T), style, lw=1.1, color=f"C{j}")
+    ax.plot([], [], "-", color="0.3", label="normalised weights (b)")
+    ax.plot([], [], "--", color="0.3", label="raw weights (c)")
+    ax.set_title("(d) distance of each refined point\nto Siddiqi-Ahmad's (same colours)", fontsize=9)
+    ax.set_xlabel("index of the refined point (3 steps)")
+    ax.set_ylabel("distance")
+    ax.grid(True, which="major", alpha=0.3)
+    seen = {}
+    for a in axes[0]:
+        for h, lab in zip(*a.get_legend_handles_labels()):
+            seen.setdefault(lab, h)
+    fig.tight_layout()
+    fig.legend(list(seen.values()), list(seen), loc="upper center", ncol=4, fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+    near = max(float(np.hypot(*(C - sa).T).max()) for _, C in families["normalised"])
+    fig.suptitle("Seed 001, Figure 2: three steps on the same polygon; the raw weights scale the curve about "
+                 f"the origin, the normalised ones stay within {near:.2g} of Siddiqi-Ahmad", fontsize=11, y=1.03)
     return save_figure(fig, os.path.join(outdir, "seed001_figure2"))
 
 

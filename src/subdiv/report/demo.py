@@ -55,15 +55,19 @@ def _analysis(doc: Document, out: str) -> None:
     proofs, repro = [], []
     for name, params, label, claim in ANALYSED:
         d = analyze(scheme(name, **params)).to_dict()
+        if d.get("asymptotic_equivalence") is not None:
+            proof_row, repro_row = _nonstationary_rows(d, label, claim)
+            proofs.append(proof_row)
+            repro.append(repro_row)
+            continue
         steps = d.get("proof") or []
         passed = [p for p in steps if p.get("passed")]
         failed = [p for p in steps if not p.get("passed")]
         how = (f"Theorem 3, order {passed[-1]['order']}: L = {passed[-1].get('L')}, norm {passed[-1].get('norm')} < 1"
                if passed else "no order passed")
-        stop = failed[0].get("reason", "") if failed else ""
+        stop = _short_reason(failed[0].get("reason", "")) if failed else ""
         cont = d.get("continuity")
-        proofs.append([label, f"C^{cont}" if cont is not None and cont >= 0 else "not proven", claim, how,
-                       stop[:110] + ("..." if len(stop) > 110 else "")])
+        proofs.append([label, f"C^{cont}" if cont is not None and cont >= 0 else "not proven", claim, how, stop])
         repro.append([label, d.get("generation_degree"), d.get("reproduction_degree"),
                       "[" + ", ".join(map(str, d.get("support") or [])) + "]", d.get("symmetric"), d.get("interpolating")])
     doc.para("What the exact analysis of `subdiv.analyze` proves (sufficient conditions, exact arithmetic on "
@@ -75,30 +79,86 @@ def _analysis(doc: Document, out: str) -> None:
               repro, "Polynomial generation / reproduction, support and symmetry")
 
 
+def _short_reason(reason: str) -> str:
+    # "(1+z)^6 does not divide a(z): ...remainder...; S_6 does not exist, so S cannot be C^5 (...)":
+    # the clause after the first "; " is the conclusion a reader needs.
+    head, sep, tail = reason.partition("; ")
+    return tail if sep else reason
+
+
+def _nonstationary_rows(d: dict, label: str, claim: str):
+    """Rows of a non-stationary scheme, from its asymptotic-equivalence analysis.
+
+    The top-level proof fields of such a report describe the level-0 mask only,
+    a float mask that neither sums to a C^1 scheme nor generates linear
+    polynomials; quoting them as "the proof" would be wrong.  What is shown is
+    the basis the analysis actually used, labelled as a numerical estimate.
+    """
+    ae = d["asymptotic_equivalence"]
+    sm = ae.get("smoothness") or {}
+    cont = sm.get("continuity", d.get("continuity"))
+    parts = []
+    for a in sm.get("attempts", []):
+        j, m = a["factors"], a["m"]
+        b = "a^k" if j == 0 else ("2 a^k/(1+z)" if j == 1 else f"(2/(1+z))^{j} a^k")
+        weight = "2^k" if m == 1 else f"2^({m}k)"
+        parts.append(f"sum_k {weight} ||S[{b}] - S[limit]|| ~ {_fmt(a['estimate'], 3)} "
+                     f"(limit C^{a['stationary_continuity']}, exact) => C^{a['proves']}")
+    how = ("asymptotic equivalence to the stationary limit Siddiqi-Ahmad (Dyn & Levin), series estimated "
+           f"numerically from {ae.get('levels')} levels: " + "; ".join(parts))
+    rate = ae.get("rate")
+    stop = (f"the level masks approach the limit like {_fmt(rate, 3)}^k = 4^-k, so 2^(mk) ||...|| does not "
+            f"decay for m >= 2: this route cannot give more (it does not refute the claim)")
+    proven = f"C^{cont} (numerical estimate, not an exact proof)" if cont is not None and cont >= 0 else "not proven"
+    repro = [label, "0 for every level mask (the scheme generates trigonometric polynomials instead)",
+             "0 (constants; reproduces conics, see Table 1)",
+             "[" + ", ".join(map(str, d.get("support") or [])) + "]", d.get("symmetric"), d.get("interpolating")]
+    return [label, proven, claim, how, stop], repro
+
+
+# What seed 000 (proof of Theorem 4) states for each order, to stand next to the exact regions.
+_PAPER_REGIONS = {0: "a norm inequality in (u, v), no region given", 1: "a norm inequality in (u, v), no region given",
+                  2: "a norm inequality in (u, v), no region given", 3: "-32/329 < v < 576/329 on u + v = 1",
+                  4: "only (u, v) = (0, 1)", 5: "(0, 1) (\"up to C^7\")", 6: "(0, 1) (\"up to C^7\")",
+                  7: "(0, 1) (\"up to C^7\")"}
+
+
+def _region_text(r) -> str:
+    if r.kind == "polygon":
+        return "open polygon with vertices " + ", ".join(f"({u}, {v})" for u, v in r.vertices)
+    if r.kind == "interval":
+        lo, hi = r.interval
+        subs = ", ".join(f"{k} = {v}" for k, v in r.substitution.items())
+        return f"{_fmt(lo)} < {r.variables[0]} < {_fmt(hi)}" + (f" on the line {subs}" if subs else "")
+    if r.kind == "point":
+        return "only the point " + ", ".join(f"{k} = {v}" for k, v in sorted(r.substitution.items(), key=lambda kv: str(kv[0])))
+    return "nowhere" if r.kind == "empty" else r.kind
+
+
 def _regions(doc: Document, out: str) -> None:
     doc.heading("Parameter regions of scheme (4)")
     try:
-        from ..analysis.regions import region_2d
+        from ..analysis.regions import region_1d, region_2d
         from ..figures.regions import plot_tan_regions
     except ImportError as exc:
         doc.unavailable("parameter regions", f"subdiv.analysis.regions cannot be imported ({exc})")
         return
     rows = []
-    for order in range(0, 5):
+    for order in range(0, 9):
         r = region_2d("tan", order)
-        if r.kind == "polygon":
-            desc = "open polygon with vertices " + ", ".join(f"({u}, {v})" for u, v in r.vertices)
-        elif r.kind == "interval":
-            lo, hi = r.interval
-            subs = ", ".join(f"{k} = {v}" for k, v in r.substitution.items())
-            desc = f"{_fmt(lo)} < {r.variables[0]} < {_fmt(hi)} on the line {subs}"
-        else:
-            desc = r.kind
-        rows.append([f"C^{order}", r.kind, desc])
-    doc.table(["order", "kind", "region where the L = 1 test proves it (exact)"], rows,
+        desc = _region_text(r)
+        if order == 3:  # the paper's own line, for a like-for-like comparison
+            line = region_1d("tan", 3, ("u", "v"), line={"u": "1 - v"})
+            desc += f"; on u + v = 1: {_region_text(line)}"
+        rows.append([f"C^{order}", r.kind, desc, _PAPER_REGIONS.get(order, "-")])
+    doc.para("Exact regions (Fractions) of the (u, v) plane where the L = 1 norm test of Theorem 3 proves C^n, "
+             "next to what the proof of seed 000's Theorem 4 states. C^5 and above need (1+z)^6 | a(z), which "
+             "holds only at (0, 1), the degree-8 B-spline; C^8 fails there too.")
+    doc.table(["order", "kind", "region where the L = 1 test proves it (exact)", "seed 000 (Theorem 4)"], rows,
               "Parameter regions of Tan-Wang-Shi (u, v), clipped to the box [-4, 4]^2")
     plot_tan_regions(os.path.join(out, "regions_tan"))
-    doc.figure("regions_tan.png", "Exact (u, v) regions of scheme (4) where the L = 1 norm test proves C^n.")
+    doc.figure("regions_tan.png", "Exact (u, v) regions of scheme (4) where the L = 1 norm test proves C^n "
+                                  "(the C^0 polygon extends beyond the plotted window; see the table).")
 
 
 def _seed000(doc: Document, out: str) -> None:
@@ -239,7 +299,9 @@ def _seed001(doc: Document, out: str) -> None:
     seed001.figure1(out)
     seed001.figure2(out)
     doc.figure("seed001_figure1.png", "Seed 001 Figure 1: circle and ellipse from a hexagon.")
-    doc.figure("seed001_figure2.png", "Seed 001 Figure 2: normalised vs the paper's raw weights.")
+    doc.figure("seed001_figure2.png", "Seed 001 Figure 2: Siddiqi-Ahmad, the normalised and the paper's raw "
+                                      "weights after three steps, and their distances. The paper's first column, "
+                                      "Siddiqi-Rehan (ref. 16), is left out: its mask is not in the sources.")
 
 
 def _surface(doc: Document, out: str) -> None:
@@ -299,13 +361,16 @@ def build_demo(outdir: str, progress=None) -> list:
         doc = Document("subdiv demo report")
         doc.para(f"Generated by `subdiv demo` (subdiv {__version__}). Every number below is computed by this run; "
                  f"exact values are Fractions or closed forms, floats are labelled as measurements.")
-        for label, step in STEPS:
+        # The note names the step now running (the bar shows "2/9 seed 000 figures" while those are
+        # drawn), not the one just finished; the first step is quick and runs under the bare bar.
+        labels = [label for label, _ in STEPS] + ["report"]
+        for k, (label, step) in enumerate(STEPS):
             step(doc, stage)
             if progress is not None:
-                progress.advance(note=label)
+                progress.advance(note=labels[k + 1])
         _render(doc, stage)
         if progress is not None:
-            progress.advance(note="report")
+            progress.advance(note="done")
         names = sorted(os.listdir(stage))
         for n in names:  # atomic writes create private files; a report is meant to be shared
             os.chmod(os.path.join(stage, n), 0o666 & ~umask)

@@ -18,6 +18,7 @@ import math
 import numbers
 import operator
 import re
+import sys
 import warnings
 from fractions import Fraction
 
@@ -43,6 +44,7 @@ _MAX_EXPONENT = 64
 # for a number with millions of digits (Fraction("1e999999999") never returns).
 _MAX_DECIMAL_EXPONENT = 1000
 _MAX_EXACT_BITS = 1 << 14
+_FLOAT_MAX = Fraction(sys.float_info.max)
 
 
 def is_exact(x) -> bool:
@@ -127,6 +129,15 @@ def _eval(node, text):
                          f"parentheses and {allowed})")
 
 
+def _in_float_range(x: Fraction, text: str) -> Fraction:
+    # Typed numbers end up in float64 somewhere (engine, figures, meshes); 1e400 would
+    # turn into an OverflowError far from where it was typed.
+    if abs(x) > _FLOAT_MAX:
+        raise ParameterError(f"number out of range: {text.strip()!r} (magnitude must be below "
+                             f"{sys.float_info.max:.3g}, the float64 limit)")
+    return x
+
+
 def parse_number(value) -> Fraction | float:
     """Turn a user-supplied parameter value into an exact or float number.
 
@@ -167,7 +178,7 @@ def parse_number(value) -> Fraction | float:
             raise ParameterError(f"number text too long ({len(value)} characters)")
         exact = parse_rational(value)
         if exact is not None:
-            return exact
+            return _in_float_range(exact, value)
         try:
             with warnings.catch_warnings():  # "1e" would print a SyntaxWarning to stderr
                 warnings.simplefilter("ignore")
@@ -181,7 +192,7 @@ def parse_number(value) -> Fraction | float:
                 raise
             raise ParameterError(f"cannot evaluate {value.strip()!r}: {exc}") from exc
         if isinstance(result, Fraction):
-            return result
+            return _in_float_range(result, value)
         if isinstance(result, complex):  # (-8)**(1/3) in float arithmetic
             raise ParameterError(f"not a real number: {value.strip()!r}")
         result = float(result)

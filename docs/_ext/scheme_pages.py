@@ -236,7 +236,10 @@ def generate(app) -> None:
         except ImportError:
             continue
         mods.append(n)
-    api = [_title("API reference"), "", "Every public module, generated from the docstrings.", ""]
+    api = [_title("API reference"), "", "Every public module, generated from the docstrings. The top-level "
+           "names (``subdiv.scheme``, ``subdiv.Mask``, ``subdiv.analyze`` ...) are documented where they are "
+           "defined; the table says where.", "",
+           ".. autosummary::", "   :nosignatures:", ""] + [f"   {n}" for n in sorted(mods)] + [""]
     for n in sorted(mods):
         # packages document only what they define (their re-exports are documented where they live)
         is_pkg = hasattr(importlib.import_module(n), "__path__")

@@ -1,4 +1,4 @@
-"""File formats by extension, each a reader and a writer of :class:`Document`.
+"""File formats by extension, each a reader and a writer of :class:`~subdiv.io.formats.Document`.
 
 A document is a list of curves (float arrays) with an optional closed flag
 per curve and whatever the format needs to write the refined curves back in
@@ -113,17 +113,36 @@ def format_for(path: str, fmt: str | None = None, purpose: str = "read") -> Form
     return FORMATS[key]
 
 
-def _read_text(path: str) -> str:
+_CHUNK = 1 << 20
+
+
+def read_bytes_capped(path: str, cap: int = MAX_INPUT_BYTES) -> bytes:
+    """All bytes of ``path`` (``"-"`` is stdin), refusing inputs over ``cap``.
+
+    Reads in chunks: ``fh.read(cap + 1)`` would allocate the whole cap up front.
+    """
+    parts, total = [], 0
     try:
-        if path == "-":
-            data = sys.stdin.buffer.read(MAX_INPUT_BYTES + 1)
-        else:
-            with open(path, "rb") as fh:
-                data = fh.read(MAX_INPUT_BYTES + 1)
+        fh = sys.stdin.buffer if path == "-" else open(path, "rb")
+        try:
+            while True:
+                chunk = fh.read(_CHUNK)
+                if not chunk:
+                    break
+                total += len(chunk)
+                if total > cap:
+                    raise FormatError(f"{path}: input larger than {cap // 1024 ** 2} MiB")
+                parts.append(chunk)
+        finally:
+            if path != "-":
+                fh.close()
     except OSError as exc:
         raise FormatError(f"cannot read {path!r}: {exc.strerror or exc}") from exc
-    if len(data) > MAX_INPUT_BYTES:
-        raise FormatError(f"{path}: input larger than {MAX_INPUT_BYTES // 1024 ** 2} MiB")
+    return b"".join(parts)
+
+
+def _read_text(path: str) -> str:
+    data = read_bytes_capped(path)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

@@ -283,3 +283,17 @@ def test_regions_table_against_the_paper_and_divisibility(demo_dir):
     for n in (5, 6, 7):
         assert "only the point u = 0, v = 1" in _row(md, f"| C^{n} | point |")[0]
     assert _row(md, "| C^8 | empty |")
+
+
+@pytest.mark.parametrize("M", [10.5, 11.0, 11.5, 12.0])
+def test_one_step_monotonicity_loss_bound(demo_dir, M):
+    # Differences repeating (M, 1, 1, M): one step of scheme (5) gives the difference
+    # (-15 M + 167 + 167 - 15 M)/608 (weights of the difference scheme, by hand), negative iff M > 334/30.
+    from subdiv.registry import scheme
+
+    D = np.tile([M, 1, 1, M], 10)
+    f = np.concatenate([[0], np.cumsum(D)])
+    C = scheme("tan4").refine(np.c_[np.arange(len(f), dtype=float), f], 1, closed=False, boundary="trim")
+    assert np.diff(C[:, 1])[8:-8].min() == pytest.approx((334 - 30 * M) / 608, abs=1e-12)
+    md = (demo_dir[0] / "report.md").read_text()
+    assert f"| {334 / 30:.6g} |" in _row(md, "| monotonicity (differences) |")[0]

@@ -198,7 +198,8 @@ def _shape(doc: Document, out: str) -> None:
               rows, "Shape-preservation checks")
     m = scheme("tan4").mask()
     inv1, inv2 = invariant_ratio_bound(m, 1), invariant_ratio_bound(m, 2)
-    doc.table(["property", "paper's bound", "sharp invariant-set bound (computed)", "one-step loss above"],
+    doc.table(["property", "paper's bound", "sharp invariant-set bound (computed)",
+               "one step can lose the shape above (closed form, docs/shape-preservation.md)"],
               [["monotonicity (differences)", _fmt(MONOTONE_RATIO_BOUND, 8), _fmt(inv1, 8), _fmt(334 / 30, 6)],
                ["convexity (second differences)", _fmt(CONVEX_RATIO_BOUND, 8), _fmt(inv2, 8),
                 _fmt((144 + math.sqrt(144 ** 2 + 4 * 15 * 23)) / 30, 6)]],
@@ -211,8 +212,8 @@ def _shape(doc: Document, out: str) -> None:
             bound = MONOTONE_RATIO_BOUND if kind == "monotone" else CONVEX_RATIO_BOUND
             prow.append([kind, _fmt(r, 6), "inside" if r <= bound + 1e-12 else "outside", p["tried"], p["lost"],
                          _fmt(p["first"]["level"]) if p["first"] else "-", _fmt(p["max_ratio"], 4)])
-    doc.table(["shape", "largest ratio of the data", "paper's bound", "sequences tried", "lost shape",
-               "first loss at level", "largest ratio kept"], prow,
+    doc.table(["shape", "largest ratio of the data", "vs the paper's bound", "sequences tried", "lost shape",
+               "first loss at level", "largest ratio at levels 1-8 among those that kept it"], prow,
               "Probe: adversarial (every ratio pattern of period 6) and random bi-infinite data, 8 levels")
 
 

@@ -187,7 +187,7 @@ def test_overflow_is_an_error_not_inf():
     G = np.full((6, 6, 2), 1.7e308)
     G[::2] *= -1
     with np.errstate(all="ignore"):
-        with pytest.raises(PointsError, match="refined grid coordinates overflow float64"):
+        with pytest.raises(PointsError, match="coordinates overflow float64"):
             refine(G, 1, "dlg")
 
 

@@ -13,14 +13,29 @@ MAX_INPUT_BYTES = 512 * 1024 ** 2
 
 
 def _read_bytes(path: str) -> bytes:
+    from ..io.formats import read_bytes_capped
+
+    return read_bytes_capped(path, MAX_INPUT_BYTES)
+
+
+def _check_npy_size(data: bytes, path: str) -> None:
+    """Refuse a .npy whose header promises more values than the file holds (before allocating)."""
+    import io
+    import math
+
+    buf = io.BytesIO(data)
     try:
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_INPUT_BYTES + 1)
-    except OSError as exc:
-        raise FormatError(f"cannot read {path!r}: {exc.strerror or exc}") from exc
-    if len(data) > MAX_INPUT_BYTES:
-        raise FormatError(f"{path}: input larger than {MAX_INPUT_BYTES // 1024 ** 2} MiB")
-    return data
+        version = np.lib.format.read_magic(buf)
+        if version == (1, 0):
+            shape, _, dtype = np.lib.format.read_array_header_1_0(buf)
+        else:
+            shape, _, dtype = np.lib.format.read_array_header_2_0(buf)
+    except (ValueError, OSError, EOFError) as exc:
+        raise FormatError(f"{path}: not a readable .npy array ({exc})") from None
+    promised = math.prod(shape)
+    available = (len(data) - buf.tell()) // max(dtype.itemsize, 1)
+    if promised > available:
+        raise FormatError(f"{path}: .npy header promises {promised} values but the file holds {available}")
 
 
 def read_grid(path: str) -> np.ndarray:
@@ -44,10 +59,13 @@ def read_grid(path: str) -> np.ndarray:
     if ext == ".npy":
         import io
 
+        _check_npy_size(data, path)
         try:
             arr = np.load(io.BytesIO(data), allow_pickle=False)
         except (ValueError, OSError, EOFError) as exc:
             raise FormatError(f"{path}: not a readable .npy array ({exc})") from None
+        except MemoryError:
+            raise FormatError(f"{path}: .npy array too large to load") from None
         if not isinstance(arr, np.ndarray):
             raise FormatError(f"{path}: expected one array, found an archive")
         if arr.dtype.kind not in "fiu":

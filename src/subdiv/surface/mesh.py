@@ -71,7 +71,10 @@ def _quads(n: int, m: int, closed_u: bool, closed_v: bool) -> np.ndarray:
 def _vertex_normals(V: np.ndarray, quads: np.ndarray) -> np.ndarray:
     # Cross product of the diagonals = twice the quad's vector area, so each
     # face weighs in by its area and degenerate faces (at a pole) drop out.
-    p = V[quads]
+    # Normals do not depend on scale: work on the grid scaled to its bounding box, so the
+    # products cannot overflow for huge coordinates.
+    scale = float(np.max(np.abs(V))) or 1.0
+    p = V[quads] / scale
     area = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
     acc = np.zeros_like(V)
     for k in range(4):

@@ -178,7 +178,5 @@ def refine(grid, levels: int, scheme_u, scheme_v=None, closed_u: bool = False, c
     (su, cu, bu), (sv, cv, bv) = dirs
     H = _refine_axis0(G, su, levels, cu, bu, first_level)
     H = np.ascontiguousarray(H.transpose(1, 0, 2))
-    H = _refine_axis0(H, sv, levels, cv, bv, first_level)
-    if not np.isfinite(H).all():  # finite input, so float64 overflow of huge coordinates
-        raise PointsError("refined grid coordinates overflow float64; scale the control points down")
+    H = _refine_axis0(H, sv, levels, cv, bv, first_level)  # the engine refuses float64 overflow
     return np.ascontiguousarray(H.transpose(1, 0, 2))

@@ -76,6 +76,8 @@ def parse_json(body: bytes):
         raise RequestError(f"malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
     except RecursionError:
         raise RequestError("malformed JSON: nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer literal over Python's digit limit
+        raise RequestError(f"malformed JSON: {exc}") from None
 
 
 def _object(req, allowed: tuple, required: tuple, what: str) -> dict:

@@ -50,13 +50,17 @@ def menger_curvature(points, closed: bool) -> list:
     n = len(P)
     if n < 3:
         return [None] * n if not closed else [0.0] * n
-    a, c = np.roll(P, 1, axis=0), np.roll(P, -1, axis=0)
-    ab, bc, ac = P - a, c - P, c - a
+    # Curvature scales as 1/length: compute on points scaled to their bounding box so that
+    # huge coordinates cannot overflow the products, then scale back.
+    scale = float(np.max(np.abs(P))) or 1.0
+    Q = P / scale
+    a, c = np.roll(Q, 1, axis=0), np.roll(Q, -1, axis=0)
+    ab, bc, ac = Q - a, c - Q, c - a
     cross = ab[:, 0] * bc[:, 1] - ab[:, 1] * bc[:, 0]
     denom = np.linalg.norm(ab, axis=1) * np.linalg.norm(bc, axis=1) * np.linalg.norm(ac, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        k = np.where(denom > 0, 2 * cross / np.where(denom > 0, denom, 1), 0.0)
-    out = [float(x) for x in k]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        k = np.where(denom > 0, 2 * cross / np.where(denom > 0, denom, 1), 0.0) / scale
+    out = [float(x) if np.isfinite(x) else None for x in k]
     if not closed:
         out[0] = out[-1] = None
     return out

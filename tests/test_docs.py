@@ -66,7 +66,25 @@ def test_every_scheme_and_note_has_a_page(site):
     nonstat = (html / "schemes" / "siddiqi-younis.html").read_text()
     assert "Masks per level" in nonstat and "asymptotic equivalence" in nonstat
     tan = (html / "schemes" / "tan.html").read_text()
-    assert "Mask in terms of the parameters" in tan and "17/19" in tan  # the exact C^3 norm of (u, v) = (1, 0)
+    assert "Mask in terms of the parameters" in tan
+    assert str(_tan4_c3_norm()) in tan
+
+
+def _tan4_c3_norm():
+    """||S_4 / 2||_inf of scheme (5), by hand from its symbol -(1+z)^5 (15 z^2 - 68 z + 15) / (608 z^4).
+
+    a^(4)(z) = (2z/(1+z))^4 a(z) = -(1+z)(15 z^2 - 68 z + 15)/38; halve it and take the larger
+    sum of |coefficients| over the two parities.
+    """
+    from fractions import Fraction
+
+    prod = [0] * 4  # (1 + z)(15 - 68 z + 15 z^2), ascending powers
+    for i, p in enumerate((1, 1)):
+        for j, q in enumerate((15, -68, 15)):
+            prod[i + j] += p * q
+    b = [Fraction(-c, 38) / 2 for c in prod]
+    norm = max(sum(abs(c) for c in b[k::2]) for k in (0, 1))
+    return norm
 
 
 def test_conf_checks_every_cross_reference():

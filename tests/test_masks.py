@@ -168,3 +168,8 @@ def test_schemes_listing():
 def test_missing_scheme_says_why():
     with pytest.raises(UnknownSchemeError, match="'siddiqi-rehan' is not available: .*never invents a mask"):
         subdiv.scheme("siddiqi-rehan")
+
+
+def test_symbol_at_an_integer_stays_exact():
+    # (1+z)^4/8 * z^-2 at z = 2: 81/32
+    assert subdiv.scheme("bspline").mask().symbol(2) == F(81, 32)

@@ -305,6 +305,8 @@ class Mask:
             zs = sympy.Symbol("z")
             conv = (lambda c: sympy.Rational(c.numerator, c.denominator)) if self.is_exact else sympy.Float
             return sympy.Add(*[conv(c) * zs ** i for i, c in self.items()])
+        if isinstance(z, int) and not isinstance(z, bool):
+            z = Fraction(z)  # int ** negative would be a float; stay exact
         return sum(c * z ** i for i, c in self.items())
 
     def to_float(self) -> np.ndarray:

@@ -85,7 +85,8 @@ def curvature_combs(outdir: str, polygon=None, stem: str = "curvature_combs") ->
         from matplotlib.collections import LineCollection
 
         ax.add_collection(LineCollection(seg, colors="0.55", linewidths=0.6, label="comb (scaled curvature)"))
-        ax.plot(*tip[::step].T, color="0.35", lw=0.8)
+        ends = tip[::step]
+        ax.plot(*np.vstack([ends, ends[:1]]).T, color="0.35", lw=0.8)  # closed curve: close the comb's outline
         Pp = np.vstack([P, P[:1]])
         ax.plot(Pp[:, 0], Pp[:, 1], ":o", color="0.7", ms=3, lw=1, label="control polygon")
         Cp = np.vstack([C, C[:1]])

@@ -193,7 +193,7 @@ def _shape(doc: Document, out: str) -> None:
         c = check(P)
         v = verify(P, levels=6)
         rows.append([label, c.theorem, "yes" if c.applicable else "no", _fmt(None if c.ratio is None else float(c.ratio)),
-                     _fmt(c.ratio_bound, 6), c.reason, "kept" if v.preserved else f"lost ({v.failure})"])
+                     _fmt(c.ratio_bound, 6), c.reason, _refinement_text(v)])
     doc.table(["data", "theorem", "applicable", "Q^0 or R^0", "ratio bound", "check", "refinement (6 levels)"],
               rows, "Shape-preservation checks")
     m = scheme("tan4").mask()
@@ -215,6 +215,14 @@ def _shape(doc: Document, out: str) -> None:
     doc.table(["shape", "largest ratio of the data", "vs the paper's bound", "sequences tried", "lost shape",
                "first loss at level", "largest ratio at levels 1-8 among those that kept it"], prow,
               "Probe: adversarial (every ratio pattern of period 6) and random bi-infinite data, 8 levels")
+
+
+def _refinement_text(v) -> str:
+    if v.preserved:
+        return "kept"
+    if v.failure.startswith("level 0:"):  # nothing was lost: the data never had the shape
+        return f"not applicable: the data do not have the shape ({v.failure})"
+    return f"lost ({v.failure})"
 
 
 def _polygons():

@@ -6,6 +6,16 @@ are first written to a staging directory next to the target and moved into
 place only when every step succeeded, so a failure leaves nothing partial.
 Parts built by other modules that are missing from this installation are
 reported in a clearly marked "not available" block instead of failing.
+
+Decisions from reviewing the report as a referee would:
+
+* A non-stationary scheme's proof row comes from its asymptotic-equivalence
+  analysis and says it is a numerical estimate; the Theorem-3 fields of its
+  report describe only the float level-0 mask and are not quoted.
+* The regions table runs C^0..C^8 and puts seed 000's own statement next to
+  each order, with the paper's line ``u + v = 1`` computed for C^3.
+* Shape checks say "not applicable" when the data never had the shape, and
+  the probe's columns say what they measure.
 """
 
 from __future__ import annotations

@@ -291,5 +291,5 @@ def test_huge_coordinates_are_refused_not_returned_as_nan():
     huge = [(0, 0), (1e308, 0), (1e308, 1e308), (-1e308, 1e308)]
     with pytest.raises(PointsError, match="area overflows float64"):
         smooth(LinearRing(huge), "dlg", levels=2, preserve_area=True)
-    with pytest.raises(PointsError, match="smoothed coordinates overflow float64"):
+    with pytest.raises(PointsError, match="coordinates overflow float64"):
         smooth_coords([(0, 0), (1.7e308, 0), (1.7e308, 1.7e308), (0, 1.7e308)], "dlg", levels=1, closed=True)

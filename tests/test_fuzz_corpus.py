@@ -103,6 +103,11 @@ def run_entry(e, tmp_path, request):
                     (tmp_path / name).write_text(content)
             r = run_cli(*[a.replace("{tmp}", str(tmp_path)) for a in e["argv"]])
             assert "Traceback" not in r.stderr and "internal error" not in r.stderr, r.stderr
+            if r.returncode == 0:  # a success must not hide overflow: no warnings, no NaN/inf written
+                assert "RuntimeWarning" not in r.stderr, r.stderr
+                for f in tmp_path.iterdir():
+                    if f.suffix in (".obj", ".csv", ".json", ".svg", ".geojson") and f.is_file():
+                        assert not re.search(r"\b(nan|inf|infinity)\b", f.read_text(), re.I), f"non-finite in {f.name}"
             return r.returncode == 0, r.stderr.strip()
         elif surface in ("api_json", "api_refine"):
             url = request.getfixturevalue("server")

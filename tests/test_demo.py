@@ -297,3 +297,20 @@ def test_one_step_monotonicity_loss_bound(demo_dir, M):
     assert np.diff(C[:, 1])[8:-8].min() == pytest.approx((334 - 30 * M) / 608, abs=1e-12)
     md = (demo_dir[0] / "report.md").read_text()
     assert f"| {334 / 30:.6g} |" in _row(md, "| monotonicity (differences) |")[0]
+
+
+def test_closeness_verdict_agrees_with_its_table(demo_dir):
+    md = (demo_dir[0] / "report.md").read_text()
+    table = {}
+    for line in md.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 4 and cells[1] in ("tan4", "dfh", "bspline(degree=3)"):
+            table.setdefault(cells[0], {})[cells[1]] = (float(cells[2]), float(cells[3]))
+    assert len(table) == 6
+    n = len(table)
+    beats_b = sum(r["tan4"][0] < r["bspline(degree=3)"][0] for r in table.values())
+    beats_d = sum(r["tan4"][0] < r["dfh"][0] for r in table.values())
+    dfh_nearest = sum(min(r, key=lambda k: r[k][1]) == "dfh" for r in table.values())
+    assert (f"closer than the cubic B-spline on {beats_b} of {n} polygons and closer than DFH on {beats_d} of {n}"
+            in md)
+    assert f"passes closest to the control points on {dfh_nearest} of {n} polygons" in md

@@ -253,7 +253,7 @@ def _closeness(doc: Document, out: str) -> None:
     from ..compare import closeness
 
     doc.heading("Closeness to the control polygon: scheme (5) vs DFH vs cubic B-spline")
-    rows, wins = [], {"dfh": 0, "bspline(degree=3)": 0}
+    rows, wins, strays, nearest = [], {"dfh": 0, "bspline(degree=3)": 0}, [], 0
     polys = _polygons()
     for pname, P in polys.items():
         res = {r.scheme: r for r in closeness(P, levels=7)}
@@ -261,6 +261,9 @@ def _closeness(doc: Document, out: str) -> None:
             rows.append([pname, r.scheme, _fmt(r.hausdorff), _fmt(r.max_vertex_distance)])
         for other in wins:
             wins[other] += res["tan4"].hausdorff < res[other].hausdorff
+        if res["dfh"].hausdorff > 1.1 * res["dfh"].max_vertex_distance:
+            strays.append(pname)
+        nearest += min(res.values(), key=lambda r: r.max_vertex_distance).scheme == "dfh"
     doc.table(["polygon", "scheme", "Hausdorff distance to polygon", "max distance of a control point"], rows,
               "Closeness (limit curve = refinement level 7)")
     n = len(polys)
@@ -276,8 +279,10 @@ def _closeness(doc: Document, out: str) -> None:
              f"Measured by Hausdorff distance, scheme (5) is closer than the cubic B-spline on "
              f"{wins['bspline(degree=3)']} of {n} polygons and closer than DFH on {wins['dfh']} of {n}: "
              f"{verdict(wins['bspline(degree=3)'], 'the cubic B-spline')}; "
-             f"{verdict(wins['dfh'], 'DFH')}. DFH, which reproduces cubics, nearly interpolates its control points "
-             f"(compare the last column).")
+             f"{verdict(wins['dfh'], 'DFH')}. DFH, which reproduces cubics, passes closest to the control points "
+             f"on {nearest} of {n} polygons (last column); on " + (", ".join(strays) if strays else "none of the polygons") +
+             " its Hausdorff distance is more than 1.1 times that, i.e. the curve strays furthest from the polygon "
+             "between the control points, not at them.")
 
 
 def _curvature(doc: Document, out: str) -> None:

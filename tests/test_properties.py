@@ -67,14 +67,14 @@ def points(draw, n, d, scale=100):
                                   min_size=n, max_size=n)), dtype=float)
 
 
-def masks_used(s, levels):
-    return s.masks(levels)
-
-
 def sums_to_one(s, levels):
-    return all(m.rule_sums() == (1, 1) for m in masks_used(s, levels)) if all(
-        m.is_exact for m in masks_used(s, levels)) else all(
-        all(math.isclose(float(x), 1.0, abs_tol=1e-12) for x in m.rule_sums()) for m in masks_used(s, levels))
+    """Both rule sums are 1 at every level used: exactly, or to rounding for float masks."""
+    def ok(m):
+        if m.is_exact:
+            return m.rule_sums() == (1, 1)
+        return all(math.isclose(float(x), 1.0, abs_tol=1e-12) for x in m.rule_sums())
+
+    return all(ok(m) for m in s.masks(levels))
 
 
 def close(a, b, scale=1.0):
@@ -299,8 +299,8 @@ def test_closed_engine_equals_definition_on_random_masks(mask, extra, levels, da
     exact = [tuple(F(int(x)) for x in p) for p in P]
     for _ in range(levels):
         exact = closed_step(exact, mask_dict(mask))
-    assert np.array_equal(s.refine(P, levels), np.array(exact, dtype=float)) or close(
-        s.refine(P, levels), np.array(exact, dtype=float), scale=20 * 16 ** levels)
+    # k/16 coefficients on integers up to 20: every value is a short dyadic, exact in float64
+    assert np.array_equal(s.refine(P, levels), np.array(exact, dtype=float))
 
 
 @PROPS

@@ -134,3 +134,17 @@ def test_siddiqi_younis_report_is_strict_json():
         pytest.skip("siddiqi-younis not registered")
     json.dumps(r.to_dict(), allow_nan=False)
     assert r.asymptotic["estimate"] is None and not r.asymptotic["summable"]   # m = 4 with rate 1/4
+
+
+def test_nonstationary_report_proof_is_the_equivalence_route():
+    import subdiv
+
+    d = subdiv.analyze("siddiqi-younis").to_dict()
+    steps = d["proof"]
+    # every passed step names the route and is labelled numerical; the last says why it stops
+    assert [s["order"] for s in steps if s["passed"]] == list(range(1, d["continuity"] + 1))
+    assert all("numerical estimate" in s["reason"] for s in steps if s["passed"])
+    assert not steps[-1]["passed"] and steps[-1]["order"] == d["continuity"] + 1
+    assert d["holder"] is None
+    # the level-0 mask's own Theorem-3 steps are still there, under 'levels'
+    assert d["levels"][0]["proof"][0]["order"] == 0

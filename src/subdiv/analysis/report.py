@@ -68,6 +68,8 @@ class Report:
         lines = [f"## Analysis of `{self.name}`" + (f" ({args})" if args else ""), ""]
         cont = d["continuity"]
         verdict = {True: "converges (proven)", False: "does not converge", None: "convergence not proven"}
+        if self.asymptotic is not None:
+            verdict[True] = "converges (asymptotic equivalence, numerical estimate)"
         lines += ["| property | value |", "|---|---|",
                   f"| sum rules | {'yes' if d['sum_rules'] else 'no'} (even {d['rule_sums'][0]}, odd {d['rule_sums'][1]}) |",
                   f"| convergence | {verdict[d['converges']]} |",
@@ -81,9 +83,14 @@ class Report:
         if h.get("lower") is not None:
             up = "?" if h.get("upper") is None else f"{h['upper']:.6f}"
             lines.append(f"| Hoelder exponent (float bounds) | {h['lower']:.6f} <= alpha <= {up} |")
-        lines += ["", "### Smoothness proof (seed 000, Theorem 3)", "",
-                  "| C^n | mask of S_(n+1) | L | norm of (S_(n+1)/2)^L | result |", "|---|---|---|---|---|"]
-        for p in d["proof"]:
+        if self.asymptotic is not None:
+            lines += ["", "### Smoothness (asymptotic equivalence to the stationary limit; numerical estimate)", "",
+                      "| C^n | result |", "|---|---|"]
+            lines += [f"| C^{p['order']} | {p['reason']} |" for p in d["proof"]]
+        else:
+            lines += ["", "### Smoothness proof (seed 000, Theorem 3)", "",
+                      "| C^n | mask of S_(n+1) | L | norm of (S_(n+1)/2)^L | result |", "|---|---|---|---|---|"]
+        for p in (d["proof"] if self.asymptotic is None else []):
             m = p["mask"]
             mtxt = "-" if m is None else f"{' '.join(str(c) for c in m['coefficients'])} @ {m['start']}"
             lines.append(f"| C^{p['order']} | {mtxt} | {p['L'] if p['L'] else '-'} | "
@@ -271,4 +278,34 @@ def analyze(scheme_or_mask, max_L: int = DEFAULT_MAX_L, levels: int = 4, limit_m
         data["converges"] = True if route["continuity"] >= 0 else None
         data["continuity_basis"] = ("asymptotic equivalence (Dyn & Levin 1995), series estimated "
                                     "numerically from 12 levels")
+        data["proof"] = _equivalence_proof(route, asym["rate"])
+    # A single level's mask says nothing about the scheme's Hoelder regularity.
+    data["holder"] = None
     return Report(s.name, dict(s.params), s.mask(0), data, per_level, asym)
+
+
+def _equivalence_proof(route: dict, rate: float) -> list:
+    """Proof steps of a non-stationary scheme, in the shape of the stationary ``proof`` entries.
+
+    The level-0 mask's own Theorem-3 steps stay under ``levels``; the scheme's proof
+    is the asymptotic-equivalence route, each step labelled as a numerical estimate.
+    """
+    steps = []
+    for a in route["attempts"]:
+        if a.get("m") is None:
+            continue
+        j, m = a["factors"], a["m"]
+        b = "a^k" if j == 0 else ("2 a^k/(1+z)" if j == 1 else f"(2/(1+z))^{j} a^k")
+        steps.append({"order": a["proves"], "divided_difference": j, "mask": None, "passed": True, "L": None,
+                      "norm": a["estimate"], "norms": [],
+                      "reason": f"sum_k 2^({m}k) ||S[{b}] - S[limit]||_inf ~ {a['estimate']:.4g} converges "
+                                f"(observed rate {a['rate']:.6g}) and the limit's scheme is "
+                                f"C^{a['stationary_continuity']} (exact): C^{a['proves']} "
+                                f"(numerical estimate of the series)"})
+    best = route["continuity"]
+    steps.append({"order": best + 1, "divided_difference": None, "mask": None, "passed": False, "L": None,
+                  "norm": None, "norms": [],
+                  "reason": f"not proven: the level masks approach the limit like {rate:.6g}^k, so every series "
+                            f"this route needs for C^{best + 1} has terms that do not decay (this does not refute "
+                            f"C^{best + 1})"})
+    return steps

@@ -188,7 +188,10 @@ def scheme(name: str, **params) -> Scheme:
         raise ParameterError(f"scheme {sp.name!r} has no parameter {unknown[0]!r} (parameters: {valid})")
     values = {}
     for p in sp.params:
-        v = _parse_param(p, params[p.name]) if p.name in params else p.default
+        if p.name in params:
+            v = _parse_param(p, params[p.name])
+        else:  # a default may be written as text ("pi/6") so listings show it as a user would type it
+            v = _parse_param(p, p.default) if isinstance(p.default, str) and p.kind != "raw" else p.default
         if p.check is not None:
             p.check(v)
         values[p.name] = v

@@ -115,7 +115,7 @@ def siddiqi_younis(alpha=math.pi / 6, normalize: bool = True):
 register(SchemeSpec(
     name="siddiqi-younis",
     build=siddiqi_younis,
-    params=(Param("alpha", "number", math.pi / 6,
+    params=(Param("alpha", "number", "pi/6",
                   "trigonometric parameter (knot spacing at level 0), 0 <= alpha < 1.2583; "
                   "a regular N-gon becomes a circle for alpha = pi/N (see subdiv.conics)"),
             Param("normalize", "bool", True,

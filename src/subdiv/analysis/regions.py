@@ -6,7 +6,9 @@ and the L = 1 norm ``||S_{n+1}/2|| = max(sum_even |l_i|, sum_odd |l_i|)/2``
 is a maximum of sums of ``|affine|`` pieces.  Hence:
 
 * ``(1+z)^{n+1} | a`` is a set of affine equations (the remainders ``a^{(j)}(-1) = 0``);
-  for Tan's scheme C^3 and above need ``u + v = 1``: the region lives on a line;
+  for Tan's scheme ``(1+z)^4`` divides ``a`` for every (u, v), so the C^3 region is a
+  polygon in the plane, while C^4 and above need ``(1+z)^5 | a``, i.e. ``u + v = 1``:
+  those regions live on that line;
 * ``sum |l_i| < 2`` is a convex set: an open interval on a line, an open convex
   polygon in the plane, whose edges lie on the lines ``sum_i s_i l_i = 2``
   (one sign vector ``s`` per edge).  Both are computed exactly with Fractions

@@ -181,7 +181,8 @@ class OpenPlan:
         i_a = math.ceil(Fraction(M * 2 ** L) + Fraction(c2, 2))
         self.q_lo = -(-i_a // P)
         self.f_left = self.q_lo * P - self.shift + self.app
-        probe = reference.refine(np.eye(W), steps, mode)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported once, by refine()
+            probe = reference.refine(np.eye(W), steps, mode)
         self.k_right = len(probe) - self._f_right(W)
         if self.f_left < 0 or self.k_right < 0 or self.f_left + self.k_right > len(probe):
             raise AssertionError("end blocks overlap on the probe window")
@@ -228,7 +229,8 @@ class OpenPlan:
     def matrix(self, n: int):
         """Whole-curve linear map of a short curve (``n < n_split``) as a table, or None if too big."""
         if n not in self._matrices:
-            M = reference.refine(np.eye(n), self.steps, self.mode)
+            with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported once, by refine()
+                M = reference.refine(np.eye(n), self.steps, self.mode)
             self._matrices[n] = matrix_table(M) if M.size <= _MATRIX_MAX else None
         return self._matrices[n]
 

@@ -46,7 +46,8 @@ def impulse_response(steps) -> tuple:
         ext = np.zeros((len(x) + 2 * g, 1))
         ext[g:g + len(x)] = x
         lo, hi = st.trim_range(len(ext))
-        y = apply_step(ext, st, lo, hi)[:, 0]
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported once, by refine()
+            y = apply_step(ext, st, lo, hi)[:, 0]
         start = 2 * (start - g) + lo
         nz = np.flatnonzero(y)
         x = y[nz[0]:nz[-1] + 1, None]

@@ -35,7 +35,7 @@ def _segment(r, box):
     return pts
 
 
-def plot_tan_regions(stem: str, orders=range(0, 8), box=(-2, 3, -1, 3)) -> list:
+def plot_tan_regions(stem: str, orders=range(0, 8), box=(-2.5, 3.75, -1.25, 3.25)) -> list:
     """Draw where the L = 1 test proves C^n for Tan-Wang-Shi's (u, v); write ``stem.png/.svg``.
 
     Examples
@@ -72,8 +72,9 @@ def plot_tan_regions(stem: str, orders=range(0, 8), box=(-2, 3, -1, 3)) -> list:
     ax.set_ylim(box[2], box[3])
     ax.set_xlabel("u")
     ax.set_ylabel("v")
-    ax.set_title("Tan-Wang-Shi (u, v): C^n proven by ||S_(n+1)/2|| < 1")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title(r"Tan-Wang-Shi $(u, v)$: $C^n$ proven by $\|S_{n+1}/2\|_\infty < 1$ (L = 1)")
+    # outside the axes: the regions fill the whole window
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     return save_figure(fig, stem)
 
 

@@ -211,7 +211,13 @@ class Handler(BaseHTTPRequestHandler):
     do_PUT = do_DELETE = do_PATCH = do_OPTIONS = _not_allowed  # noqa: N815
 
 
-class _Server6(ThreadingHTTPServer):
+class _Server(ThreadingHTTPServer):
+    # The stdlib's listen backlog of 5 resets connections under a burst of a few
+    # dozen concurrent requests (measured in benchmarks/load_server.py).
+    request_queue_size = 64
+
+
+class _Server6(_Server):
     address_family = socket.AF_INET6
 
 
@@ -247,7 +253,7 @@ def make_server(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, verbose: boo
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
         raise SubdivError(f"port must be an integer from 0 to 65535, got {port!r}")
     try:
-        srv = (_Server6 if ":" in host else ThreadingHTTPServer)((host, port), Handler)
+        srv = (_Server6 if ":" in host else _Server)((host, port), Handler)
     except OSError as exc:
         raise SubdivError(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
     srv.daemon_threads = True

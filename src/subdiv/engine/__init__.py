@@ -251,7 +251,11 @@ def _check_finite(setting, X, out) -> None:
     then one sum decides, since any inf or NaN makes it non-finite (a finite
     sum that overflows only sends us to the exact scan).
     """
-    if out.size > 16384 and not setting.may_overflow(X):
+    if out.size <= 16384:
+        # small outputs: one isfinite pass is cheaper than entering np.errstate
+        if np.isfinite(out).all():
+            return
+    elif not setting.may_overflow(X):
         return
     with np.errstate(over="ignore", invalid="ignore"):
         if np.isfinite(out.sum()) or np.isfinite(out).all():

@@ -258,11 +258,15 @@ function renderAnalysis(r) {
     }
     if (a.asymptotic_equivalence) {
       const e = a.asymptotic_equivalence;
-      row("asymptotic equivalence", (e.summable ? "summable" : "not summable") + (e.note ? ` — ${e.note}` : ""), "asymptotic_equivalence");
+      const proves = e.smoothness && e.smoothness.continuity >= 0 ? `proves C^${e.smoothness.continuity} (numerical estimate); ` : "";
+      row("asymptotic equivalence", proves + `at m = ${e.m}: ` + (e.summable ? "summable" : "not summable") +
+          (e.note ? ` — ${e.note}` : ""), "asymptotic_equivalence");
     }
   }
   const proof = $("proof");
   proof.replaceChildren();
+  $("proof-title").textContent = a && a.asymptotic_equivalence
+    ? "Proof (asymptotic equivalence, numerical estimate)" : "Proof (divided-difference norm test)";
   for (const step of (a && a.proof) || []) {
     const li = document.createElement("li");
     li.textContent = `C^${step.order}: ${step.reason}`;

@@ -21,6 +21,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import FormatError, PointsError
+from .jsontext import loads
 
 MAX_INPUT_BYTES = 512 * 1024 ** 2
 _FLOAT_MAX = int(sys.float_info.max)
@@ -291,14 +292,7 @@ def read_json(text: str, name: str) -> Document:
         ...
     subdiv.errors.FormatError: in.json: 'closed' must be true or false
     """
-    try:
-        data = json.loads(text, parse_constant=lambda c: float(c))
-    except json.JSONDecodeError as exc:
-        raise FormatError(f"{name}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from exc
-    except RecursionError:
-        raise FormatError(f"{name}: malformed JSON: nested too deeply") from None
-    except ValueError as exc:  # e.g. an integer literal over Python's 4300-digit limit
-        raise FormatError(f"{name}: malformed JSON: {exc}") from None
+    data = loads(text, FormatError, name, parse_constant=float)
     closed = None
     if isinstance(data, dict):
         if "points" not in data:

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import FormatError, PointsError
 from .formats import Document, Format, register_format
+from .jsontext import loads
 
 GEOMETRY_TYPES = ("Point", "MultiPoint", "LineString", "MultiLineString", "Polygon", "MultiPolygon",
                   "GeometryCollection")
@@ -228,14 +229,7 @@ def parse_json(text: str, name: str):
         ...
     subdiv.errors.FormatError: in.geojson: malformed JSON: Expecting property name enclosed in double quotes (line 1, column 2)
     """
-    try:
-        return json.loads(text, parse_constant=float)
-    except json.JSONDecodeError as exc:
-        raise FormatError(f"{name}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from exc
-    except RecursionError:
-        raise FormatError(f"{name}: malformed JSON: nested too deeply") from None
-    except ValueError as exc:  # e.g. Python's 4300-digit limit on integers
-        raise FormatError(f"{name}: malformed JSON: {exc}") from None
+    return loads(text, FormatError, name, parse_constant=float)
 
 
 def _collector(curves, closed, where):

@@ -8,6 +8,7 @@ import os
 import numpy as np
 
 from ..errors import FormatError, PointsError
+from ..io.jsontext import loads
 
 MAX_INPUT_BYTES = 512 * 1024 ** 2
 
@@ -72,15 +73,10 @@ def read_grid(path: str) -> np.ndarray:
             raise PointsError(f"{path}: grid must hold numbers, got dtype {arr.dtype}")
     elif ext == ".json":
         try:
-            arr = json.loads(data.decode("utf-8-sig"), parse_constant=float)
+            text = data.decode("utf-8-sig")
         except UnicodeDecodeError as exc:
             raise FormatError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-        except json.JSONDecodeError as exc:
-            raise FormatError(f"{path}: malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
-        except RecursionError:
-            raise FormatError(f"{path}: malformed JSON: nested too deeply") from None
-        except ValueError as exc:  # e.g. an integer literal over Python's digit limit
-            raise FormatError(f"{path}: malformed JSON: {exc}") from None
+        arr = loads(text, FormatError, path, parse_constant=float)
         if isinstance(arr, dict):
             if "grid" not in arr:
                 raise FormatError(f"{path}: JSON object needs a 'grid' list")

@@ -13,7 +13,6 @@ levels and ``MAX_OUTPUT_POINTS`` refined points per request.
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
 import threading
@@ -70,14 +69,9 @@ def parse_json(body: bytes):
         raise RequestError(f"request body is not UTF-8 ({exc.reason} at byte {exc.start})") from None
     if not text.strip():
         raise RequestError("request body is empty; send a JSON object")
-    try:
-        return json.loads(text, parse_float=JsonNumber, parse_constant=_reject_constant)
-    except json.JSONDecodeError as exc:
-        raise RequestError(f"malformed JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
-    except RecursionError:
-        raise RequestError("malformed JSON: nested too deeply") from None
-    except ValueError as exc:  # e.g. an integer literal over Python's digit limit
-        raise RequestError(f"malformed JSON: {exc}") from None
+    from ..io.jsontext import loads
+
+    return loads(text, RequestError, parse_float=JsonNumber, parse_constant=_reject_constant)
 
 
 def _object(req, allowed: tuple, required: tuple, what: str) -> dict:

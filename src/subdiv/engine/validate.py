@@ -36,6 +36,48 @@ def as_levels(levels) -> int:
     return levels
 
 
+def _points_ragged(nested: bool) -> str:
+    if nested:
+        return "points are ragged or not numbers: every point needs the same number of coordinates"
+    return "points are ragged: every point needs the same number of coordinates"
+
+
+def as_number_array(data, what: str, verb: str, ragged) -> np.ndarray:
+    """``data`` as a numeric (int, unsigned or float) array, or :class:`PointsError`.
+
+    The part of the checks that curves (:func:`as_points`) and surface grids
+    (:func:`subdiv.surface.grid.as_grid`) share: strings, booleans and
+    ragged or non-numeric nesting are refused before numpy can turn them into
+    something that only looks like an array of numbers.  ``ragged(nested)``
+    builds the message for ragged input; ``nested`` is True when numpy
+    accepted the nesting as an object array rather than refusing it.
+
+    Examples
+    --------
+    >>> as_number_array([[1, 2]], "grid", "must hold", lambda nested: "ragged").dtype.kind
+    'i'
+    >>> as_number_array([True], "grid", "must hold", lambda nested: "ragged")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.PointsError: grid must hold numbers, not booleans
+    """
+    if isinstance(data, np.ndarray) and data.dtype.kind in "fiu":
+        return data
+    if isinstance(data, (str, bytes)):
+        raise PointsError(f"{what} must be an array of numbers, not a string")
+    try:
+        arr = np.asarray(data)
+    except ValueError:
+        raise PointsError(ragged(False)) from None
+    if arr.dtype == object:
+        raise PointsError(ragged(True))
+    if arr.dtype.kind == "b":
+        raise PointsError(f"{what} {verb} numbers, not booleans")
+    if arr.dtype.kind not in "fiu":
+        raise PointsError(f"{what} {verb} numbers, got dtype {arr.dtype}")
+    return arr
+
+
 def as_points(points) -> tuple:
     """Control points as a C-contiguous float64 ``(n, d)`` array, and whether the input was 1-D.
 
@@ -51,21 +93,7 @@ def as_points(points) -> tuple:
         ...
     subdiv.errors.PointsError: points are ragged: every point needs the same number of coordinates
     """
-    if isinstance(points, np.ndarray) and points.dtype.kind in "fiu":
-        arr = points
-    else:
-        if isinstance(points, (str, bytes)):
-            raise PointsError("points must be an array of numbers, not a string")
-        try:
-            arr = np.asarray(points)
-        except ValueError as exc:
-            raise PointsError("points are ragged: every point needs the same number of coordinates") from exc
-        if arr.dtype == object:
-            raise PointsError("points are ragged or not numbers: every point needs the same number of coordinates")
-        if arr.dtype.kind not in "fiub":
-            raise PointsError(f"points must be numbers, got dtype {arr.dtype}")
-        if arr.dtype.kind == "b":
-            raise PointsError("points must be numbers, not booleans")
+    arr = as_number_array(points, "points", "must be", _points_ragged)
     if arr.ndim == 1:
         flat = True
         arr = arr.reshape(-1, 1)

@@ -12,6 +12,7 @@ import numbers
 
 import numpy as np
 
+from ..engine.validate import as_number_array
 from ..errors import PointsError
 
 __all__ = ["as_grid", "as_closed", "check_seam"]
@@ -49,21 +50,7 @@ def as_grid(grid) -> np.ndarray:
     >>> as_grid([[0, 1], [2, 3]]).shape
     (2, 2, 1)
     """
-    if isinstance(grid, np.ndarray) and grid.dtype.kind in "fiu":
-        arr = grid
-    else:
-        if isinstance(grid, (str, bytes)):
-            raise PointsError("grid must be an array of numbers, not a string")
-        try:
-            arr = np.asarray(grid)
-        except ValueError:
-            raise PointsError(_ragged_message(grid)) from None
-        if arr.dtype == object:
-            raise PointsError(_ragged_message(grid))
-        if arr.dtype.kind == "b":
-            raise PointsError("grid must hold numbers, not booleans")
-        if arr.dtype.kind not in "fiu":
-            raise PointsError(f"grid must hold numbers, got dtype {arr.dtype}")
+    arr = as_number_array(grid, "grid", "must hold", lambda nested: _ragged_message(grid))
     if arr.ndim == 2:
         arr = arr[:, :, None]
     if arr.ndim != 3:

@@ -151,7 +151,8 @@ def test_output_count_formula():
     ([], "no points"), ([[1, 2], [3]], "ragged"), ([[1, np.nan], [2, 3], [4, 5]], "point 0 has a NaN"),
     ([[1, 2], [np.inf, 0], [0, 0]], "point 1 has a NaN or infinite"), ("abc", "not a string"),
     ([["a", "b"]], "must be numbers"), (np.zeros((3, 2, 2)), "shape"), ([[True, False]], "booleans"),
-    (np.zeros((4, 0)), "no coordinates")])
+    (np.zeros((4, 0)), "no coordinates"), ([[1, 2], [None, 3], [0, 0]], "ragged or not numbers"),
+    (np.array([[True], [False]]), "not booleans")])
 def test_bad_points(bad, match):
     with pytest.raises(PointsError, match=match):
         subdiv.scheme("chaikin").refine(bad, 1)

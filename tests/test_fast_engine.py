@@ -310,3 +310,49 @@ def test_kernel_checks_its_arguments():
         fast._kernel.polyphase(X.astype(np.float32), 2, t.interleaved(2), t.P, np.array([[0, 1, 0]], np.int64), out)
     with pytest.raises(ValueError, match="W must have shape"):
         fast._kernel.polyphase(X, 2, t.interleaved(1), t.P, np.array([[0, 1, 0]], np.int64), out)
+
+
+@pytest.mark.parametrize("bad", [np.inf, -np.inf, np.nan])
+@pytest.mark.parametrize("mode", MODES)
+def test_non_finite_input_is_refused_without_a_numpy_warning(bad, mode):
+    """The plain-float64 fast path of refine() must catch what as_points catches, silently."""
+    s = subdiv.scheme("tan4")
+    P = np.random.default_rng(11).normal(size=(125, 2))
+    P[77, 1] = bad
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(PointsError, match="point 77 has a NaN or infinite coordinate"):
+            _call(s, P, 3, mode)
+        huge = np.array([[1.7e308, 0], [1.7e308, 0], [-1.7e308, 0], [-1.7e308, 0], [1.7e308, 1]])
+        with pytest.raises(PointsError, match="refined coordinates overflow float64"):
+            _call(subdiv.scheme("dlg"), huge, 2, mode)
+
+
+def test_fast_path_inputs_give_the_same_result_as_the_general_path():
+    """Float64 C-contiguous (fast path), Fortran-ordered, int and list inputs agree."""
+    s = subdiv.scheme("tan4")
+    P = np.random.default_rng(12).integers(-50, 50, size=(40, 3)).astype(np.float64)
+    want = _ref(s, P, 3, "closed")
+    for form in (P, np.asfortranarray(P), P.astype(np.int64), P.tolist(), P[::1, :]):
+        np.testing.assert_allclose(s.refine(form, 3), want, rtol=0, atol=TOL * 50)
+    with pytest.raises(subdiv.errors.LevelsError):
+        s.refine(P, True)
+    with pytest.raises(subdiv.errors.LevelsError):
+        s.refine(P, 65)
+
+
+def test_size_cap_follows_environment_changes(monkeypatch):
+    """The parsed environment cap is cached, but a changed value must take effect at once."""
+    s = subdiv.scheme("chaikin")
+    P = np.zeros((10, 2))
+    monkeypatch.setenv("SUBDIV_MAX_OUTPUT_BYTES", str(80 * 2 * 8))   # exactly 80 points of d=2
+    assert s.refine(P, 3).shape == (80, 2)
+    monkeypatch.setenv("SUBDIV_MAX_OUTPUT_BYTES", str(80 * 2 * 8 - 1))
+    with pytest.raises(ResourceLimitError, match="80 points of dimension 2"):
+        s.refine(P, 3)
+    monkeypatch.setenv("SUBDIV_MAX_OUTPUT_BYTES", "junk")
+    with pytest.raises(ResourceLimitError, match="must be a positive integer, got 'junk'"):
+        s.refine(P, 3)
+    monkeypatch.delenv("SUBDIV_MAX_OUTPUT_BYTES")
+    assert s.refine(P, 3).shape == (80, 2)

@@ -19,6 +19,7 @@ __all__ = ["DEFAULT_MAX_OUTPUT_BYTES", "max_output_bytes", "set_max_output_bytes
 
 DEFAULT_MAX_OUTPUT_BYTES = 2 * 1024 ** 3
 _override = None
+_env_cache = [0, DEFAULT_MAX_OUTPUT_BYTES]  # [env string last parsed, its value]; 0 matches no env value
 
 
 def max_output_bytes() -> int:
@@ -34,14 +35,18 @@ def max_output_bytes() -> int:
     if _override is not None:
         return _override
     env = os.environ.get("SUBDIV_MAX_OUTPUT_BYTES")
+    if env == _env_cache[0]:  # parsed before: refine() calls this on every call
+        return _env_cache[1]
     if env:
         try:
             value = int(env)
             if value > 0:
+                _env_cache[:] = [env, value]
                 return value
         except ValueError:
             pass
         raise ResourceLimitError(f"SUBDIV_MAX_OUTPUT_BYTES must be a positive integer, got {env!r}")
+    _env_cache[:] = [env, DEFAULT_MAX_OUTPUT_BYTES]
     return DEFAULT_MAX_OUTPUT_BYTES
 
 

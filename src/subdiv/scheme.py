@@ -14,6 +14,17 @@ from .mask import Mask
 
 __all__ = ["Scheme", "Param"]
 
+_engine = None  # subdiv.engine, imported on first use (keeps `import subdiv` light)
+
+
+def _get_engine():
+    global _engine
+    if _engine is None:
+        from . import engine
+
+        _engine = engine
+    return _engine
+
 
 @dataclass(frozen=True)
 class Param:
@@ -152,9 +163,7 @@ class Scheme:
         array([[0., 1.],
                [1., 0.]])
         """
-        from .engine import refine
-
-        return refine(points, self, levels, closed=closed, boundary=boundary,
+        return (_engine or _get_engine()).refine(points, self, levels, closed=closed, boundary=boundary,
                       first_level=first_level, out=out)
 
     def refine_many(self, curves, levels: int = 1, closed: bool = True, boundary: str | None = None):
@@ -172,9 +181,7 @@ class Scheme:
         >>> bool((b == 2 * a).all())  # the same linear map on each curve
         True
         """
-        from .engine import refine_many
-
-        return refine_many(curves, self, levels, closed=closed, boundary=boundary)
+        return (_engine or _get_engine()).refine_many(curves, self, levels, closed=closed, boundary=boundary)
 
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v}" for k, v in self.params.items())

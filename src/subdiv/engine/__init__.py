@@ -18,7 +18,7 @@ from ..errors import PointsError
 from ..limits import check_output_size
 from . import fast, reference
 from .plan import BOUNDARIES, Step, reflect_schedule
-from .validate import as_levels, as_points
+from .validate import MAX_LEVELS, as_levels, as_points
 
 __all__ = ["refine", "refine_many", "output_count", "min_points", "BOUNDARIES", "Step", "backend"]
 
@@ -142,7 +142,9 @@ _SETTINGS = weakref.WeakKeyDictionary()
 def _setting(scheme, levels: int, first_level: int) -> _Setting:
     key = (levels, first_level)
     try:
-        per = _SETTINGS.setdefault(scheme, {})
+        per = _SETTINGS.get(scheme)
+        if per is None:
+            per = _SETTINGS.setdefault(scheme, {})
     except TypeError:  # not weak-referenceable: no caching
         return _Setting(scheme, levels, first_level)
     s = per.get(key)
@@ -210,9 +212,14 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
     array([[0., 1.],
            [1., 0.]])
     """
-    P, flat = as_points(points)
-    levels = as_levels(levels)
-    mode = _mode(closed, boundary)
+    if type(points) is np.ndarray and points.dtype == _F64 and points.ndim == 2 and points.flags.c_contiguous \
+            and 0 < points.size <= _ZERO_MAX and points.shape[1] and _finite_small(points):
+        P, flat = points, False  # what as_points returns for this input, minus its slower checks
+    else:
+        P, flat = as_points(points)
+    if type(levels) is not int or not 0 <= levels <= MAX_LEVELS:
+        levels = as_levels(levels)
+    mode = "closed" if closed is True else _mode(closed, boundary)
     setting = _setting(scheme, levels, first_level)
     n, d = P.shape
     need = setting.need(mode)
@@ -244,6 +251,23 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
     return dst.reshape(-1) if flat else dst
 
 
+_F64 = np.dtype(np.float64)
+_ZERO_MAX = 1 << 14
+_ZEROS = np.zeros(_ZERO_MAX)
+_ZEROS.setflags(write=False)
+
+
+def _finite_small(a: np.ndarray) -> bool:
+    """True iff every entry of a C-contiguous float64 array of <= _ZERO_MAX entries is finite.
+
+    ``a . 0`` is 0 exactly when all entries are finite (inf * 0 and NaN * 0
+    are NaN).  ``np.vdot`` is one BLAS pass with no temporary and, unlike
+    ``dot``/``matmul``, does not raise numpy's "invalid value" warning; it is
+    about 2x cheaper than ``np.isfinite(a).all()`` on 10^3 points.
+    """
+    return np.vdot(a, _ZEROS[:a.size]) == 0.0
+
+
 def _check_finite(setting, X, out) -> None:
     """Inputs are checked finite, so a non-finite output is float64 overflow: report it.
 
@@ -251,9 +275,9 @@ def _check_finite(setting, X, out) -> None:
     then one sum decides, since any inf or NaN makes it non-finite (a finite
     sum that overflows only sends us to the exact scan).
     """
-    if out.size <= 16384:
-        # small outputs: one isfinite pass is cheaper than entering np.errstate
-        if np.isfinite(out).all():
+    if out.size <= _ZERO_MAX:
+        # small outputs: one dot is cheaper than entering np.errstate
+        if _finite_small(out):
             return
     elif not setting.may_overflow(X):
         return

@@ -106,21 +106,27 @@ class ClosedPlan:
 
         ``stream``: allow non-temporal stores (only worth it for a reused, warm ``out``).
         """
-        n = len(X)
-        plan = self._one.get(n)
+        key = X.shape
+        plan = self._one.get(key)
         if plan is None:
-            plan, m = [], n
+            plan, m, d = [], key[0], key[1]
             for t in self.tables:
                 idx = np.arange(t.off, t.off + m + t.taps - 1) % m
-                plan.append((t, idx, np.array([[0, m, 0]], dtype=np.int64)))
+                Wd = t.interleaved(d) if d <= _VECTOR_DIMS else None
+                plan.append((t, Wd, idx, np.array([[0, m, 0]], dtype=np.int64)))
                 m *= t.P
             if len(self._one) > 64:  # the per-length cache only serves repeated sizes
                 self._one.clear()
-            self._one[n] = plan
+            self._one[key] = plan
         last = len(plan) - 1
-        for k, (t, idx, segs) in enumerate(plan):
-            dst = out if k == last else np.empty((len(X) * t.P, X.shape[1]))
-            _run(t, np.take(X, idx, axis=0), segs, dst, stream and k == last)  # take: faster than X[idx]
+        d = key[1]
+        for k, (t, Wd, idx, segs) in enumerate(plan):
+            dst = out if k == last else np.empty((len(X) * t.P, d))
+            src = np.take(X, idx, axis=0)  # take: faster than X[idx]
+            if Wd is None:
+                _run(t, src, segs, dst, stream and k == last)
+            else:
+                _kernel.polyphase(src, d, Wd, t.P, segs, dst, stream and k == last)
             X = dst
 
     def run(self, X, starts, ns, out, out_starts) -> None:
@@ -290,39 +296,53 @@ class OpenPlan:
         return stages_, tables, np.ascontiguousarray(segs, dtype=np.int64), (
             np.concatenate(fallback) if fallback else np.zeros(0, dtype=np.int64))
 
-    def execute(self, recipe, X, out, stream: bool = False) -> None:
+    def execute(self, recipe, X, out, stream: bool = False, bound=None) -> None:
         stages_, tables, segs, _ = recipe
         sources = [X]
         for t, sg, rows in stages_:
             dst = np.empty((rows, X.shape[1]))
             _run(t, sources[-1], sg, dst)
             sources.append(dst)
-        _program(sources, tables, segs, out, stream)
+        _program(sources, tables, segs, out, stream, bound)
 
     def run_one(self, X, out, stream: bool = False) -> None:
-        """One curve (any length >= the minimum); recipes are cached per length."""
-        n = len(X)
-        rec = self._one.get(n)
-        if rec is None:
+        """One curve (any length >= the minimum); recipes are cached per length and dimension."""
+        key = X.shape
+        one = self._one.get(key)
+        if one is None:
             if len(self._one) > 64:
                 self._one.clear()
-            rec = self._one[n] = self.recipe(np.zeros(1, np.int64), np.array([n], np.int64),
-                                             np.zeros(1, np.int64), np.array([len(out)], np.int64))
+            n = len(X)
+            rec = self.recipe(np.zeros(1, np.int64), np.array([n], np.int64),
+                              np.zeros(1, np.int64), np.array([len(out)], np.int64))
+            one = self._one[key] = (rec, _bind(rec[1], X.shape[1]))
+        rec, bound = one
         if len(rec[3]):
             with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by the caller
                 out[...] = reference.refine(X, self.steps, self.mode)
             return
-        self.execute(rec, X, out, stream)
+        if bound is not None and not rec[0]:  # the common case: one kernel call, nothing to prepare
+            _kernel.program((X,), key[1], bound[0], bound[1], rec[2], out, stream)
+            return
+        self.execute(rec, X, out, stream, bound)
 
 
-def _program(sources, tables, segs, out, stream: bool = False) -> None:
+def _bind(tables, d: int):
+    """The kernel's table arguments for ``d``-dimensional points: ``(tables, phases)``, None if d > 4."""
+    if d > _VECTOR_DIMS:
+        return None
+    return tuple(t.interleaved(d) for t in tables), tuple(max(t.P, 1) for t in tables)
+
+
+def _program(sources, tables, segs, out, stream: bool = False, bound=None) -> None:
     """All segments of a recipe in one kernel call (one per coordinate if d > 4)."""
     if not len(segs):
         return
     d = out.shape[1]
     phases = tuple(max(t.P, 1) for t in tables)  # an empty end block is never referenced
     if d <= _VECTOR_DIMS:
-        _kernel.program(tuple(sources), d, tuple(t.interleaved(d) for t in tables), phases, segs, out, stream)
+        Ws, phases = bound if bound is not None else _bind(tables, d)
+        _kernel.program(tuple(sources), d, Ws, phases, segs, out, stream)
         return
     Ws = tuple(t.interleaved(1) for t in tables)
     for c in range(d):

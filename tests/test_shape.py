@@ -343,3 +343,10 @@ def test_probe_far_outside_finds_loss_and_the_data_really_lose():
 def test_probe_bad_kind():
     with pytest.raises(ParameterError, match="kind must be 'monotone' or 'convex', got 'round'"):
         probe("round", 2.0)
+
+
+def test_convex_not_applicable_when_x_goes_back():
+    # x_2 < x_1: the spacing test must not run first and report "not equally spaced" instead.
+    c = check_convex([0, 2, 1, 3], [1, 0, 0, 1])
+    assert not c.applicable and not c.holds
+    assert c.reason == "condition not applicable: x not strictly increasing at i = 1 (x_1 = 2, x_2 = 1)"

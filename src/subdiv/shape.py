@@ -213,6 +213,15 @@ def _surd_text(surd) -> str:
     return f"({a} + sqrt({b}))/{c}"
 
 
+def _x_not_increasing(xs, dx, name, bound):
+    # Both theorems presuppose strictly increasing abscissae; data breaking that is "not applicable".
+    for i, d in enumerate(dx):
+        if d <= 0:
+            return ShapeCheck(name, False, False, f"condition not applicable: x not strictly increasing at i = {i} "
+                              f"(x_{i} = {xs[i]}, x_{i + 1} = {xs[i + 1]})", **bound)
+    return None
+
+
 def check_monotone(x, f=None) -> ShapeCheck:
     """Does Theorem 5's sufficient condition for monotone limits of scheme (5) hold?
 
@@ -255,10 +264,9 @@ def check_monotone(x, f=None) -> ShapeCheck:
     name = "Theorem 5 (monotonicity)"
     bound = dict(ratio_bound=MONOTONE_RATIO_BOUND, ratio_bound_text=_surd_text(_MONO_SURD))
     dx = [b - a for a, b in zip(xs, xs[1:])]
-    for i, d in enumerate(dx):
-        if d <= 0:
-            return ShapeCheck(name, False, False, f"condition not applicable: x not strictly increasing at i = {i} "
-                              f"(x_{i} = {xs[i]}, x_{i + 1} = {xs[i + 1]})", **bound)
+    unordered = _x_not_increasing(xs, dx, name, bound)
+    if unordered is not None:
+        return unordered
     D = [b - a for a, b in zip(fs, fs[1:])]
     sign = 1 if D[0] > 0 else -1
     for i, d in enumerate(D):
@@ -324,10 +332,9 @@ def check_convex(x, f=None) -> ShapeCheck:
     name = "Theorem 6 (convexity)"
     bound = dict(ratio_bound=CONVEX_RATIO_BOUND, ratio_bound_text=_surd_text(_CONV_SURD))
     dx = [b - a for a, b in zip(xs, xs[1:])]
-    for i, d in enumerate(dx):
-        if d <= 0:
-            return ShapeCheck(name, False, False, f"condition not applicable: x not strictly increasing at i = {i} "
-                              f"(x_{i} = {xs[i]}, x_{i + 1} = {xs[i + 1]})", **bound)
+    unordered = _x_not_increasing(xs, dx, name, bound)
+    if unordered is not None:
+        return unordered
     tol = 0 if exact_x else _SPACING_RTOL * abs(dx[0])
     for i in range(1, len(dx)):
         if abs(dx[i] - dx[0]) > tol:

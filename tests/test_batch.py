@@ -232,3 +232,22 @@ def test_unreachable_scheduler(tmp_path):
     with pytest.raises(ParameterError, match="cannot reach the Dask scheduler at 'tcp://127.0.0.1:9'"):
         smooth_batch(str(src), str(tmp_path / "o.geojsonl"), "tan4", 1, scheduler="tcp://127.0.0.1:9", timeout=2)
     assert not (tmp_path / "o.geojsonl").exists()
+
+
+def test_batch_output_is_published_like_every_other_output(client, tmp_path):
+    # The other writers go through io.atomic; a batch result must not stay mkstemp-private (0600),
+    # and a missing output directory is a FormatError naming the file, not a bare OSError.
+    import os
+
+    src = tmp_path / "in.geojsonl"
+    write_lines(src, geometries(2))
+    mask = os.umask(0o022)
+    try:
+        dst = tmp_path / "out.geojsonl"
+        smooth_batch(str(src), str(dst), "tan4", 1, client=client)
+        assert dst.stat().st_mode & 0o777 == 0o644
+        missing = tmp_path / "nowhere" / "out.geojsonl"
+        with pytest.raises(FormatError, match=r"cannot write '.*nowhere/out\.geojsonl': No such file or directory"):
+            smooth_batch(str(src), str(missing), "tan4", 1, client=client)
+    finally:
+        os.umask(mask)

@@ -26,7 +26,6 @@ import io
 import json
 import os
 import sys
-import tempfile
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -309,6 +308,7 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
     """
     from .engine.validate import as_levels
     from .gis.curves import resolve_scheme
+    from .io.atomic import discard, publish, temporary_beside
 
     fmt = _format_of(src)
     if _format_of(dst) != fmt:
@@ -326,9 +326,8 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
     resolve_scheme(scheme, params)  # a bad scheme or level count fails here, before any cluster starts
     options["levels"] = as_levels(levels)
     scheme_name = scheme  # a name, or a Scheme (cloudpickle ships its mask function to the workers)
-    directory = os.path.dirname(os.path.abspath(dst))
-    fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=os.path.splitext(dst)[1], dir=directory)
-    os.close(fd)
+    fd, tmp = temporary_beside(dst, suffix=os.path.splitext(dst)[1])
+    os.close(fd)  # each format's writer opens the file in its own way (text, or pyarrow's)
     report = BatchReport()
     c, cluster, _ = None, None, None
     try:
@@ -341,13 +340,11 @@ def smooth_batch(src: str, dst: str, scheme="tan4", levels: int = 4, *, schedule
                  progress, timeout, report)
         finally:
             io_.close()
-        os.replace(tmp, dst)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        discard(tmp)
         raise
+    else:
+        publish(tmp, dst)
     finally:
         if cluster is not None:
             c.close()

@@ -42,24 +42,83 @@ def write_text_atomic(path: str, text: str | bytes) -> None:
             sys.stdout.write(text)
         sys.stdout.flush()
         return
-    from ..errors import FormatError
-
-    directory = os.path.dirname(os.path.abspath(path))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=".tmp", dir=directory)
-    except OSError as exc:
-        raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
+    fd, tmp = temporary_beside(path)
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(text.encode("utf-8") if isinstance(text, str) else text)
+    except BaseException as exc:
+        discard(tmp)
+        if isinstance(exc, OSError):  # disk full ...
+            from ..errors import FormatError
+
+            raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
+        raise
+    publish(tmp, path)
+
+
+def temporary_beside(path: str, suffix: str = ".tmp") -> tuple:
+    """An open descriptor and the name of an empty private file in ``path``'s directory.
+
+    Being beside ``path`` (same file system) is what makes :func:`publish` a
+    single atomic rename.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> fd, tmp = temporary_beside(os.path.join(d, "out.csv"))
+    >>> os.close(fd)
+    >>> os.path.dirname(tmp) == d, os.path.basename(tmp).startswith(".subdiv-")
+    (True, True)
+    >>> temporary_beside(os.path.join(d, "missing", "out.csv"))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: cannot write '...out.csv': No such file or directory
+    """
+    directory = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=suffix, dir=directory)
+    except OSError as exc:
+        from ..errors import FormatError
+
+        raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
+    return fd, tmp
+
+
+def publish(tmp: str, path: str) -> None:
+    """Rename the finished ``tmp`` over ``path``; on failure ``tmp`` is removed.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> fd, tmp = temporary_beside(os.path.join(d, "out.txt"))
+    >>> os.close(fd)
+    >>> publish(tmp, os.path.join(d, "out.txt"))
+    >>> os.listdir(d)
+    ['out.txt']
+    """
+    try:
         # mkstemp makes private files; outputs get the permissions open() would give them
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):  # disk full, target is a directory ...
+        discard(tmp)
+        if isinstance(exc, OSError):  # the target is a directory, read-only ...
+            from ..errors import FormatError
+
             raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
         raise
+
+
+def discard(tmp: str) -> None:
+    """Remove a temporary file that will not be published; a missing one is fine.
+
+    Examples
+    --------
+    >>> discard("/nonexistent/.subdiv-x.tmp")
+    """
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass

@@ -22,7 +22,6 @@ Needs the ``dask`` and ``gis`` extras.
 from __future__ import annotations
 
 import csv
-import io
 import json
 import os
 import sys

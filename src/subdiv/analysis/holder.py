@@ -17,7 +17,6 @@ float with that caveat; both bounds tighten as L grows.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from itertools import product
 
 from .laurent import Laurent

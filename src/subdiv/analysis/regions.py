@@ -279,13 +279,12 @@ def region_2d(name: str = "tan", order: int = 0, params=("u", "v"), box=(-4, 4, 
     if subs is None:
         return Region(order, tuple(params), eqs, {}, "empty")
     if subs:
-        free = [str(s) for s in syms if s not in subs]
         line = {str(k): str(v) for k, v in subs.items()}
         r = region_1d(name, order, params, line=line)
         r.constraints = eqs + r.constraints
         r.substitution = {**{sp.Symbol(k): sp.sympify(v) for k, v in line.items()}, **r.substitution}
         return r
-    halfplanes, edges_expr = [], []
+    halfplanes = []
     for pieces in _parity_pieces(b, list(syms)):
         for signs in product((1, -1), repeat=len(pieces)):
             c0 = sum(s * c for s, (c, _) in zip(signs, pieces))

@@ -10,7 +10,6 @@ def register(sub):
 
 
 def run(args):
-    from .. import options  # noqa: F401
     from ... import schemes
 
     items = schemes()

@@ -182,6 +182,20 @@ def test_nan_coordinate_is_a_points_error(tmp_path):
         read_document(str(p))
 
 
+def test_integer_beyond_float64_is_a_points_error(tmp_path, cli):
+    # 10**400 is valid JSON (under Python's digit limit) but has no float64; it used to escape as
+    # a bare OverflowError ("internal error" in the CLI).  The largest float64 itself is accepted.
+    p = tmp_path / "big.geojson"
+    p.write_text('{"type": "LineString", "coordinates": [[0, 0], [1%s, 1]]}' % ("0" * 400))
+    with pytest.raises(PointsError, match="position 1 has a coordinate too large for float64"):
+        read_document(str(p))
+    r = cli("refine", str(p), "-o", str(tmp_path / "out.geojson"), "--scheme", "dlg", "--levels", "1")
+    assert r.returncode != 0 and "internal error" not in r.stderr
+    assert "position 1 has a coordinate too large for float64" in r.stderr
+    p.write_text('{"type": "LineString", "coordinates": [[0, 0], [%d, 1]]}' % int(1.7976931348623157e308))
+    assert read_document(str(p)).curves[0][1, 0] == 1.7976931348623157e308
+
+
 def test_bad_geojson_lines_name_the_line(tmp_path):
     p = tmp_path / "bad.geojsonl"
     p.write_text(json.dumps({"type": "Feature", "properties": {}, "geometry": None}) + "\n{oops\n")

@@ -24,7 +24,7 @@ from ..errors import FormatError, PointsError
 from .jsontext import loads
 
 MAX_INPUT_BYTES = 512 * 1024 ** 2
-_FLOAT_MAX = int(sys.float_info.max)
+FLOAT_MAX_INT = int(sys.float_info.max)  # JSON integers above this have no float64
 
 
 @dataclass
@@ -270,7 +270,7 @@ def _points_from_json(data, where: str) -> np.ndarray:
         for v in p:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise FormatError(f"{where}: point {i} has a non-numeric coordinate {v!r}")
-            if isinstance(v, int) and abs(v) > _FLOAT_MAX:
+            if isinstance(v, int) and abs(v) > FLOAT_MAX_INT:
                 raise PointsError(f"{where}: point {i} has a coordinate too large for float64")
             if not math.isfinite(v):
                 raise PointsError(f"{where}: point {i} has a NaN or infinite coordinate")

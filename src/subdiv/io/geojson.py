@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import FormatError, PointsError
-from .formats import Document, Format, register_format
+from .formats import FLOAT_MAX_INT, Document, Format, register_format
 from .jsontext import loads
 
 GEOMETRY_TYPES = ("Point", "MultiPoint", "LineString", "MultiLineString", "Polygon", "MultiPolygon",
@@ -55,6 +55,8 @@ def _positions(coords, where: str, dims: set) -> list:
         for v in p:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise FormatError(f"{where}: position {i} has a non-numeric coordinate {v!r}")
+            if isinstance(v, int) and abs(v) > FLOAT_MAX_INT:
+                raise PointsError(f"{where}: position {i} has a coordinate too large for float64")
             if not math.isfinite(v):
                 raise PointsError(f"{where}: position {i} has a NaN or infinite coordinate")
         dims.add(len(p))

@@ -9,6 +9,7 @@ fallback when the extension is missing (with a warning).
 
 from __future__ import annotations
 
+import itertools
 import weakref
 from functools import lru_cache
 
@@ -339,12 +340,17 @@ def _groups(curves) -> list:
 def _shapes_2d(curves):
     """``(k, 2)`` shapes if every curve is a 2-D numeric ndarray (one pass), else None."""
     try:
-        if not all(c.dtype.kind in "fiu" for c in curves):
-            return None
-        shapes = np.array([c.shape for c in curves], dtype=np.int64)
-    except (AttributeError, ValueError, TypeError):  # lists, 1-D or mixed-rank arrays
+        kinds = {c.dtype.kind for c in curves}
+        shapes = [c.shape for c in curves]
+    except AttributeError:  # lists
         return None
-    return shapes if shapes.ndim == 2 and shapes.shape[1] == 2 else None
+    if not kinds <= _NUMERIC or set(map(len, shapes)) != {2}:  # non-numeric, 1-D or mixed-rank arrays
+        return None
+    # fromiter over the flattened tuples: ~3x cheaper than np.array(list of tuples)
+    return np.fromiter(itertools.chain.from_iterable(shapes), np.int64, count=2 * len(shapes)).reshape(-1, 2)
+
+
+_NUMERIC = frozenset("fiu")
 
 
 def _validate_each(curves) -> tuple:

@@ -199,8 +199,13 @@ class OpenPlan:
         while self._q_hi(n) < self.q_lo - 1:
             n += 1
         self.n_split = n
-        self.left = matrix_table(probe[:self.f_left])
-        self.right = matrix_table(probe[len(probe) - self.k_right:])
+        self.left = _chunks(probe[:self.f_left])
+        self.right = _chunks(probe[len(probe) - self.k_right:])
+        L = len(self.left)
+        self._tmpl_left = np.array([(1 + j, 0, c0, 1, r0) for j, (_, c0, r0) in enumerate(self.left)],
+                                   np.int64).reshape(-1, 5)
+        self._tmpl_right = np.array([(1 + L + j, 0, c0, 1, r0) for j, (_, c0, r0) in enumerate(self.right)],
+                                    np.int64).reshape(-1, 5)
         self._matrices, self._one = {}, {}
 
     def _first_parameter(self, n: int) -> tuple:
@@ -233,11 +238,11 @@ class OpenPlan:
         return (self._q_hi(n) + 1) * self.tables[-1].P - self.shift + self.app
 
     def matrix(self, n: int):
-        """Whole-curve linear map of a short curve (``n < n_split``) as a table, or None if too big."""
+        """Whole-curve linear map of a short curve (``n < n_split``) as :func:`_chunks`, or None if too big."""
         if n not in self._matrices:
             with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported once, by refine()
                 M = reference.refine(np.eye(n), self.steps, self.mode)
-            self._matrices[n] = matrix_table(M) if M.size <= _MATRIX_MAX else None
+            self._matrices[n] = _chunks(M) if M.size <= _MATRIX_MAX else None
         return self._matrices[n]
 
     def recipe(self, starts, ns, out_starts, counts) -> tuple:
@@ -250,51 +255,69 @@ class OpenPlan:
         its whole-curve block if it is short.  ``fallback`` lists curves whose
         whole-curve block would be too big (many levels on very short curves).
         """
-        tables = [self.tables[-1], self.left, self.right]
-        rows, fallback = [], []
+        t = self.tables[-1]
+        tables = [t] + [c[0] for c in self.left] + [c[0] for c in self.right]
+        L = len(self.left)
+        nseg = np.zeros(len(ns), dtype=np.int64)  # segments per curve, to lay them out in address order
+        parts, fallback = [], []  # (curve indices, (k, segments, 5) rows)
         long = ns >= self.n_split
         li = np.flatnonzero(long)
         stages_ = []
-        last_source = 0
         if len(li):
             st0, n = starts[li], ns[li]
             xs, a, b = st0, np.zeros(len(li), dtype=np.int64), n - 1
-            for t in self.tables[:-1]:
-                qa, qb = a - t.off, b - t.off - (t.taps - 1)
+            for ts in self.tables[:-1]:
+                qa, qb = a - ts.off, b - ts.off - (ts.taps - 1)
                 nq = qb - qa + 1
-                dst_starts = _starts(nq * t.P)
-                stages_.append((t, _segs(xs + (qa + t.off - a), nq, dst_starts), int(nq.sum()) * t.P))
-                xs, a, b = dst_starts, qa * t.P, (qb + 1) * t.P - 1
-            last_source = len(stages_)
-            t = self.tables[-1]
+                dst_starts = _starts(nq * ts.P)
+                stages_.append((ts, _segs(xs + (qa + ts.off - a), nq, dst_starts), int(nq.sum()) * ts.P))
+                xs, a, b = dst_starts, qa * ts.P, (qb + 1) * ts.P - 1
             q_hi = self._q_hi(n)
             if np.any(self.q_lo + t.off < a) or np.any(q_hi + t.off + t.taps - 1 > b):
                 raise AssertionError("interior stencil outside the computed data")
             o = out_starts[li]
-            one = np.ones(len(li), dtype=np.int64)
-            blocks = np.stack([
-                np.stack([one * 1, one * 0, st0, one, o], axis=1),
-                np.stack([one * 0, one * last_source, xs + (self.q_lo + t.off - a), q_hi - self.q_lo + 1,
-                          o + self.f_left], axis=1),
-                np.stack([one * 2, one * 0, st0 + n - self.window, one, o + counts[li] - self.k_right], axis=1),
-            ], axis=1)
-            keep = np.array([self.f_left > 0, True, self.k_right > 0])
-            rows.append(blocks[:, keep].reshape(-1, 5))
+            # rows = per-chunk template + per-curve base, by broadcasting (contiguous writes)
+            k, R = len(li), len(self.right)
+            rows = np.empty((k, L + 1 + R, 5), dtype=np.int64)
+            base = np.zeros((k, 5), dtype=np.int64)
+            if L:
+                base[:, 2], base[:, 4] = st0, o
+                np.add(self._tmpl_left, base[:, None, :], out=rows[:, :L])
+            rows[:, L, 0], rows[:, L, 1] = 0, len(stages_)
+            rows[:, L, 2] = xs + (self.q_lo + t.off - a)
+            rows[:, L, 3] = q_hi - self.q_lo + 1
+            rows[:, L, 4] = o + self.f_left
+            if R:
+                base[:, 2], base[:, 4] = st0 + n - self.window, o + counts[li] - self.k_right
+                np.add(self._tmpl_right, base[:, None, :], out=rows[:, L + 1:])
+            nseg[li] = rows.shape[1]
+            parts.append((li, rows))
         si = np.flatnonzero(~long)
         for n in (np.unique(ns[si]) if len(si) else ()):
             sel = si[ns[si] == n]
-            M = self.matrix(int(n))
-            if M is None:
+            chunks = self.matrix(int(n))
+            if chunks is None:
                 fallback.append(sel)
                 continue
-            tables.append(M)
-            one = np.ones(len(sel), dtype=np.int64)
-            rows.append(np.stack([one * (len(tables) - 1), one * 0, starts[sel], one, out_starts[sel]], axis=1))
-        segs = np.concatenate(rows) if rows else np.zeros((0, 5), dtype=np.int64)
-        if len(rows) > 1:
-            segs = segs[np.argsort(segs[:, 4], kind="stable")]
-        return stages_, tables, np.ascontiguousarray(segs, dtype=np.int64), (
-            np.concatenate(fallback) if fallback else np.zeros(0, dtype=np.int64))
+            tmpl = np.array([(len(tables) + j, 0, c0, 1, r0) for j, (_, c0, r0) in enumerate(chunks)], np.int64)
+            tables += [c[0] for c in chunks]
+            base = np.zeros((len(sel), 5), dtype=np.int64)
+            base[:, 2], base[:, 4] = starts[sel], out_starts[sel]
+            rows = tmpl[None] + base[:, None, :]
+            nseg[sel] = len(chunks)
+            parts.append((sel, rows))
+        # Each curve's segments go to its own slot of width max(nseg): the
+        # table is then in address order (curves are packed in order) without
+        # sorting it.  Unused slots are empty segments (nq = 0), which the
+        # kernel skips.
+        if len(parts) == 1 and len(parts[0][0]) == len(ns):
+            segs = parts[0][1].reshape(-1, 5)
+        else:
+            segs = np.zeros((len(ns), int(nseg.max(initial=0)), 5), dtype=np.int64)
+            for idx, rows in parts:
+                segs[idx, :rows.shape[1]] = rows
+            segs = segs.reshape(-1, 5)
+        return stages_, tables, segs, (np.concatenate(fallback) if fallback else np.zeros(0, dtype=np.int64))
 
     def execute(self, recipe, X, out, stream: bool = False, bound=None) -> None:
         stages_, tables, segs, _ = recipe
@@ -332,6 +355,26 @@ def _bind(tables, d: int):
     if d > _VECTOR_DIMS:
         return None
     return tuple(t.interleaved(d) for t in tables), tuple(max(t.P, 1) for t in tables)
+
+
+def _chunks(M: np.ndarray) -> list:
+    """A dense ``(rows, cols)`` map as one-block tables of 16 rows: ``[(table, first column, first row)]``.
+
+    Each block keeps only the columns its rows actually use.  Rows far from
+    an end (or in the middle of a short curve) depend on ~taps control points,
+    not all ``cols``, so this roughly halves the multiply-adds of the end
+    blocks; skipping zero weights does not change any sum (x + 0 * y == x).
+    """
+    out = []
+    for r0 in range(0, M.shape[0], _BLOCK):
+        blk = M[r0:r0 + _BLOCK]
+        nz = np.flatnonzero((blk != 0).any(axis=0))
+        c0, c1 = (int(nz[0]), int(nz[-1]) + 1) if len(nz) else (0, 1)
+        out.append((matrix_table(blk[:, c0:c1]), c0, r0))
+    return out
+
+
+_BLOCK = 16  # rows per block: the kernel's register block (fused._PAD)
 
 
 def _program(sources, tables, segs, out, stream: bool = False, bound=None) -> None:

@@ -199,6 +199,16 @@ class OpenPlan:
         while self._q_hi(n) < self.q_lo - 1:
             n += 1
         self.n_split = n
+        # The margin above is a bound; the probe shows which end-block rows
+        # are in fact plain interior convolution.  Whole phase blocks of
+        # those join the interior run (7 taps instead of a dense block).
+        self._right_extra = 0
+        if len(self.tables) == 1:
+            m = self._interior_blocks(probe, range(self.f_left - P, -1, -P), W)
+            self.f_left, self.q_lo = self.f_left - m * P, self.q_lo - m
+            first_right = len(probe) - self.k_right
+            m = self._interior_blocks(probe, range(first_right, len(probe) - P + 1, P), W)
+            self.k_right, self._right_extra = self.k_right - m * P, m
         self.left = _chunks(probe[:self.f_left])
         self.right = _chunks(probe[len(probe) - self.k_right:])
         L = len(self.left)
@@ -207,6 +217,31 @@ class OpenPlan:
         self._tmpl_right = np.array([(1 + L + j, 0, c0, 1, r0) for j, (_, c0, r0) in enumerate(self.right)],
                                     np.int64).reshape(-1, 5)
         self._matrices, self._one = {}, {}
+
+    def _interior_blocks(self, probe, block_starts, W: int) -> int:
+        """How many consecutive ``P``-row blocks of ``probe`` (starting at ``block_starts``, in order)
+        equal the interior convolution, reading only the ``W`` probe columns.
+
+        The probe rows are the true linear map (reference engine on unit
+        impulses), so agreement on every column is agreement of the maps.
+        """
+        t = self.tables[-1]
+        P = t.P
+        count = 0
+        for f0 in block_starts:
+            q = f0 + self.shift - self.app   # product-mask index of row f0, a multiple of P
+            if q % P:
+                raise AssertionError("end block not aligned to the phase grid")
+            q //= P
+            lo = q + t.off
+            if lo < 0 or lo + t.taps > W:
+                break
+            want = np.zeros((P, W))
+            want[:, lo:lo + t.taps] = t.W[:, :P].T
+            if np.abs(probe[f0:f0 + P] - want).max() > 1e-15:
+                break
+            count += 1
+        return count
 
     def _first_parameter(self, n: int) -> tuple:
         """Parameter of the first computed point of the last level, and 1 if P_0 is prepended."""
@@ -272,7 +307,7 @@ class OpenPlan:
                 dst_starts = _starts(nq * ts.P)
                 stages_.append((ts, _segs(xs + (qa + ts.off - a), nq, dst_starts), int(nq.sum()) * ts.P))
                 xs, a, b = dst_starts, qa * ts.P, (qb + 1) * ts.P - 1
-            q_hi = self._q_hi(n)
+            q_hi = self._q_hi(n) + self._right_extra
             if np.any(self.q_lo + t.off < a) or np.any(q_hi + t.off + t.taps - 1 > b):
                 raise AssertionError("interior stencil outside the computed data")
             o = out_starts[li]

@@ -142,12 +142,26 @@ def read_bytes_capped(path: str, cap: int = MAX_INPUT_BYTES) -> bytes:
     return b"".join(parts)
 
 
-def _read_text(path: str) -> str:
-    data = read_bytes_capped(path)
+def decode_utf8(data: bytes, path: str) -> str:
+    """``data`` as text (a UTF-8 byte-order mark is dropped), or :class:`FormatError` naming ``path``.
+
+    Examples
+    --------
+    >>> decode_utf8(b"\\xef\\xbb\\xbf0,1", "in.csv")
+    '0,1'
+    >>> decode_utf8(b"\\xff", "in.csv")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: in.csv: not UTF-8 text (invalid start byte at byte 0)
+    """
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise FormatError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+        raise FormatError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+
+
+def _read_text(path: str) -> str:
+    return decode_utf8(read_bytes_capped(path), path)
 
 
 def read_document(path: str, fmt: str | None = None) -> Document:

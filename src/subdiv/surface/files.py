@@ -8,15 +8,8 @@ import os
 import numpy as np
 
 from ..errors import FormatError, PointsError
+from ..io.formats import MAX_INPUT_BYTES, decode_utf8, read_bytes_capped
 from ..io.jsontext import loads
-
-MAX_INPUT_BYTES = 512 * 1024 ** 2
-
-
-def _read_bytes(path: str) -> bytes:
-    from ..io.formats import read_bytes_capped
-
-    return read_bytes_capped(path, MAX_INPUT_BYTES)
 
 
 def _check_npy_size(data: bytes, path: str) -> None:
@@ -56,7 +49,7 @@ def read_grid(path: str) -> np.ndarray:
     from .grid import as_grid
 
     ext = os.path.splitext(path)[1].lower()
-    data = _read_bytes(path)
+    data = read_bytes_capped(path, MAX_INPUT_BYTES)
     if ext == ".npy":
         import io
 
@@ -72,11 +65,7 @@ def read_grid(path: str) -> np.ndarray:
         if arr.dtype.kind not in "fiu":
             raise PointsError(f"{path}: grid must hold numbers, got dtype {arr.dtype}")
     elif ext == ".json":
-        try:
-            text = data.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            raise FormatError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-        arr = loads(text, FormatError, path, parse_constant=float)
+        arr = loads(decode_utf8(data, path), FormatError, path, parse_constant=float)
         if isinstance(arr, dict):
             if "grid" not in arr:
                 raise FormatError(f"{path}: JSON object needs a 'grid' list")

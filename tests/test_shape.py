@@ -350,3 +350,10 @@ def test_convex_not_applicable_when_x_goes_back():
     c = check_convex([0, 2, 1, 3], [1, 0, 0, 1])
     assert not c.applicable and not c.holds
     assert c.reason == "condition not applicable: x not strictly increasing at i = 1 (x_1 = 2, x_2 = 1)"
+
+
+@pytest.mark.parametrize("bad", [3, None])
+def test_verify_refuses_what_is_neither_scheme_nor_name(bad):
+    # It used to fail as AttributeError ('int' object has no attribute 'refine') deep inside.
+    with pytest.raises(ParameterError, match=f"expected a Scheme or a scheme name, got {type(bad).__name__}"):
+        subdiv.shape.verify_monotone([[0, 0], [1, 1], [2, 3], [3, 4]], scheme=bad)

@@ -29,12 +29,9 @@ MAX_LEVEL = 60
 
 
 def _scheme(scheme):
-    from .registry import scheme as make
-    from .scheme import Scheme
+    from .registry import as_scheme
 
-    s = make(scheme) if isinstance(scheme, str) else scheme
-    if not isinstance(s, Scheme):
-        raise ParameterError(f"expected a Scheme or a scheme name, got {type(scheme).__name__}")
+    s = as_scheme(scheme)
     if not s.stationary:
         raise ParameterError(f"limit evaluation needs a stationary scheme; {s.name!r} is non-stationary")
     return s

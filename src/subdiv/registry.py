@@ -159,6 +159,28 @@ def _parse_param(p: Param, value):
     raise AssertionError(p.kind)
 
 
+def as_scheme(obj) -> Scheme:
+    """``obj`` if it is a :class:`~subdiv.Scheme`, the registry's scheme if it is a name.
+
+    For the functions that take either; anything else is refused here, where
+    it was passed, not as an ``AttributeError`` from deep inside.
+
+    Examples
+    --------
+    >>> as_scheme("chaikin").name
+    'chaikin'
+    >>> as_scheme(3)
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.ParameterError: expected a Scheme or a scheme name, got int
+    """
+    if isinstance(obj, str):
+        return scheme(obj)
+    if not isinstance(obj, Scheme):
+        raise ParameterError(f"expected a Scheme or a scheme name, got {type(obj).__name__}")
+    return obj
+
+
 def scheme(name: str, **params) -> Scheme:
     """Make a scheme from the registry.
 

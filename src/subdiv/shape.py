@@ -44,6 +44,7 @@ import numpy as np
 
 from .errors import PointsError
 from .engine.validate import as_levels, as_points
+from .registry import as_scheme
 
 __all__ = ["MONOTONE_RATIO_BOUND", "CONVEX_RATIO_BOUND", "ShapeCheck", "LevelReport", "Verification",
            "check_monotone", "check_convex", "verify_monotone", "verify_convex", "ratio_bound_exceeded",
@@ -439,12 +440,6 @@ class Verification:
                 "levels": [vars(lv) for lv in self.levels]}
 
 
-def _scheme(scheme):
-    from .registry import scheme as make
-
-    return make(scheme) if isinstance(scheme, str) else scheme
-
-
 def _levels_of(points, scheme, levels: int, boundary: str):
     P, _ = as_points(points)
     if P.shape[1] != 2:
@@ -490,7 +485,7 @@ def _conv_stats(P, sign):
 
 def _verify(points, scheme, levels, boundary, kind):
     levels = as_levels(levels)
-    s = _scheme(scheme)
+    s = as_scheme(scheme)
     P0, _ = as_points(points)
     if P0.shape[1] != 2 or len(P0) < 3 + (kind == "convex"):
         raise PointsError(f"need at least {3 + (kind == 'convex')} points (x_i, f_i) of shape (n, 2), "
@@ -682,7 +677,7 @@ def probe(kind: str, ratio: float, scheme="tan4", period: int = 8, levels: int =
     from .mask import Mask
     from .scheme import Scheme
 
-    s = _scheme(scheme)
+    s = as_scheme(scheme)
     order = 1 if kind == "monotone" else 2
     dm = difference_mask(s.mask(), order)
     # Only signs and ratios matter, so the 2^order scaling of divided differences is irrelevant.

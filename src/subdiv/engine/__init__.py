@@ -402,6 +402,9 @@ def refine_many(curves, scheme, levels: int = 1, closed: bool = True, boundary=N
     else:  # mixed dimensions: state the total as 1-D values
         check_output_size(sum(int(c.sum()) * g[0].shape[1] for c, g in zip(prepared, groups)), 1,
                           what="output (all dimensions, counted as single coordinates)")
+    if len(groups) == 1:  # one dimension: the group's order is the input order
+        X, ns, flat, _ = groups[0]
+        return _refine_group(setting, mode, X, ns, prepared[0], flat)
     results = [None] * sum(len(g[3]) for g in groups)
     for (X, ns, flat, idx), counts in zip(groups, prepared):
         for k, r in zip(idx.tolist(), _refine_group(setting, mode, X, ns, counts, flat)):

@@ -6,6 +6,8 @@ import os
 import sys
 import tempfile
 
+from ..errors import FormatError
+
 
 def _umask() -> int:
     # Reading it from /proc avoids the process-wide umask(0) window that would race other threads.
@@ -19,6 +21,10 @@ def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+def _cannot_write(path: str, exc: OSError) -> FormatError:
+    return FormatError(f"cannot write {path!r}: {exc.strerror or exc}")
 
 
 def write_text_atomic(path: str, text: str | bytes) -> None:
@@ -49,9 +55,7 @@ def write_text_atomic(path: str, text: str | bytes) -> None:
     except BaseException as exc:
         discard(tmp)
         if isinstance(exc, OSError):  # disk full ...
-            from ..errors import FormatError
-
-            raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
+            raise _cannot_write(path, exc) from None
         raise
     publish(tmp, path)
 
@@ -79,9 +83,7 @@ def temporary_beside(path: str, suffix: str = ".tmp") -> tuple:
     try:
         fd, tmp = tempfile.mkstemp(prefix=".subdiv-", suffix=suffix, dir=directory)
     except OSError as exc:
-        from ..errors import FormatError
-
-        raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
+        raise _cannot_write(path, exc) from None
     return fd, tmp
 
 
@@ -105,9 +107,7 @@ def publish(tmp: str, path: str) -> None:
     except BaseException as exc:
         discard(tmp)
         if isinstance(exc, OSError):  # the target is a directory, read-only ...
-            from ..errors import FormatError
-
-            raise FormatError(f"cannot write {path!r}: {exc.strerror or exc}") from None
+            raise _cannot_write(path, exc) from None
         raise
 
 

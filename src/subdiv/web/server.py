@@ -25,7 +25,7 @@ from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 
-from ..errors import ResourceLimitError, SubdivError, UnknownSchemeError
+from ..errors import ResourceLimitError, SubdivError
 from . import api
 
 __all__ = ["make_server", "serve", "MAX_BODY_BYTES", "DEFAULT_HOST", "DEFAULT_PORT"]
@@ -155,8 +155,6 @@ class Handler(BaseHTTPRequestHandler):
             fn()
         except HTTPError as exc:
             self._error(exc.status, str(exc), exc.headers)
-        except UnknownSchemeError as exc:
-            self._error(HTTPStatus.BAD_REQUEST, str(exc))
         except SubdivError as exc:
             self._error(_status_of(exc), str(exc))
         except (BrokenPipeError, ConnectionResetError):

@@ -357,3 +357,11 @@ def test_verify_refuses_what_is_neither_scheme_nor_name(bad):
     # It used to fail as AttributeError ('int' object has no attribute 'refine') deep inside.
     with pytest.raises(ParameterError, match=f"expected a Scheme or a scheme name, got {type(bad).__name__}"):
         subdiv.shape.verify_monotone([[0, 0], [1, 1], [2, 3], [3, 4]], scheme=bad)
+
+
+def test_difference_mask_names_the_first_missing_factor():
+    # (1+z)^2 = 1 + 2z + z^2 divides once more than (1+z): asking for order 3 fails at the third factor.
+    two = Mask([F(1, 2), 1, F(1, 2)], -1)  # the linear B-spline, symbol (1+z)^2 / (2z)
+    assert difference_mask(two, 2) == Mask([2], 1)  # (2z/(1+z))^2 (1+z)^2/(2z) = 2z
+    with pytest.raises(MaskError, match=r"not divisible by \(1\+z\)\^3: the scheme has no order-3"):
+        difference_mask(two, 3)

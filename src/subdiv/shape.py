@@ -571,21 +571,20 @@ def difference_mask(mask, order: int = 1):
     >>> [int(c * 152) for c in difference_mask(scheme("tan4").mask(), 2).coeffs]
     [-15, 23, 144, 144, 23, -15]
     """
+    from .analysis.laurent import Laurent, NotDivisible
+    from .analysis.smoothness import divided_difference
     from .errors import MaskError
     from .mask import Mask
 
-    coeffs, start = [Fraction(c) for c in mask.coeffs], mask.start
-    for k in range(order):
-        q, carry = [], Fraction(0)
-        for c in coeffs[:-1]:  # synthetic division of a polynomial by (1 + z)
-            carry = c - carry
-            q.append(carry)
-        if coeffs[-1] - carry != 0:
-            raise MaskError(f"the symbol is not divisible by (1+z)^{k + 1}: the scheme has no "
-                            f"order-{k + 1} difference scheme (sum rule fails)")
-        coeffs = [2 * c for c in q]
-        start += 1  # the factor z
-    return Mask(coeffs, start)
+    # Fractions even for a float mask: the test "(1+z) divides" must be exact, not up to rounding.
+    a = Laurent([Fraction(c) for c in mask.coeffs], mask.start)
+    try:
+        d = divided_difference(a, order)
+    except NotDivisible:
+        k = a.multiplicity_at_minus_one(limit=order)
+        raise MaskError(f"the symbol is not divisible by (1+z)^{k + 1}: the scheme has no "
+                        f"order-{k + 1} difference scheme (sum rule fails)") from None
+    return Mask(d.coeffs, d.start)
 
 
 def _corner_ratios(U: float, window: int):

@@ -19,7 +19,12 @@ __all__ = ["DEFAULT_MAX_OUTPUT_BYTES", "max_output_bytes", "set_max_output_bytes
 
 DEFAULT_MAX_OUTPUT_BYTES = 2 * 1024 ** 3
 _override = None
-_env_cache = [0, DEFAULT_MAX_OUTPUT_BYTES]  # [env string last parsed, its value]; 0 matches no env value
+_env_cache = [0, DEFAULT_MAX_OUTPUT_BYTES]  # [env value last parsed, its cap]; 0 matches no env value
+# os.environ.get costs ~1 us (it encodes the key and decodes the value) and
+# refine() asks on every call.  On POSIX, os.environ keeps the raw bytes in
+# ._data, which every write through os.environ updates; read that directly.
+_RAW_ENV = getattr(os.environ, "_data", None) if os.name == "posix" else None
+_RAW_KEY = os.fsencode("SUBDIV_MAX_OUTPUT_BYTES")
 
 
 def max_output_bytes() -> int:
@@ -34,19 +39,20 @@ def max_output_bytes() -> int:
     """
     if _override is not None:
         return _override
-    env = os.environ.get("SUBDIV_MAX_OUTPUT_BYTES")
-    if env == _env_cache[0]:  # parsed before: refine() calls this on every call
+    raw = _RAW_ENV.get(_RAW_KEY) if _RAW_ENV is not None else os.environ.get("SUBDIV_MAX_OUTPUT_BYTES")
+    if raw == _env_cache[0]:  # parsed before: refine() calls this on every call
         return _env_cache[1]
+    env = os.fsdecode(raw) if isinstance(raw, bytes) else raw
     if env:
         try:
             value = int(env)
             if value > 0:
-                _env_cache[:] = [env, value]
+                _env_cache[:] = [raw, value]
                 return value
         except ValueError:
             pass
         raise ResourceLimitError(f"SUBDIV_MAX_OUTPUT_BYTES must be a positive integer, got {env!r}")
-    _env_cache[:] = [env, DEFAULT_MAX_OUTPUT_BYTES]
+    _env_cache[:] = [raw, DEFAULT_MAX_OUTPUT_BYTES]
     return DEFAULT_MAX_OUTPUT_BYTES
 
 

@@ -10,6 +10,7 @@ fallback when the extension is missing (with a warning).
 from __future__ import annotations
 
 import itertools
+import operator
 import weakref
 from functools import lru_cache
 
@@ -127,7 +128,8 @@ class _Setting:
             for st in self.steps:
                 g *= 16.0 * max(float(np.abs(st.even).sum()), float(np.abs(st.odd).sum()), 1.0)
             self._growth = g
-        return not float(np.abs(P).max(initial=0.0)) * self._growth < 1e300
+        big = max(float(P.max(initial=0.0)), -float(P.min(initial=0.0)))  # max |P| without an abs temporary
+        return not big * self._growth < 1e300
 
     def plan(self, mode: str):
         p = self._plans.get(mode)
@@ -340,7 +342,7 @@ def _groups(curves) -> list:
 def _shapes_2d(curves):
     """``(k, 2)`` shapes if every curve is a 2-D numeric ndarray (one pass), else None."""
     try:
-        kinds = {c.dtype.kind for c in curves}
+        kinds = {dt.kind for dt in set(map(_DTYPE, curves))}
         shapes = [c.shape for c in curves]
     except AttributeError:  # lists
         return None
@@ -351,6 +353,7 @@ def _shapes_2d(curves):
 
 
 _NUMERIC = frozenset("fiu")
+_DTYPE = operator.attrgetter("dtype")
 
 
 def _validate_each(curves) -> tuple:

@@ -122,6 +122,8 @@ def batch(scheme, count: int, levels: int, repeats: int) -> dict:
     t = best(lambda: [scheme.refine(c, levels, closed=False) for c in sub], 2)
     res["python_loop"] = t * count / len(sub)   # extrapolated from 5% of the curves
     res["x_loop"] = res["python_loop"] / res["ours"]
+    # the most any batch call could gain over the loop: one that only fills its output
+    res["x_loop_fill_bound"] = res["python_loop"] / res["fill_fresh"]
     res["per_fill"] = res["ours"] / res["fill_fresh"]
     res["ours_ns_per_vertex"] = res["ours"] / total * 1e9
     try:
@@ -182,7 +184,8 @@ def table(res: dict) -> str:
               f"{b['output_points']:,} output points in one `refine_many`: {ms(b['ours'])} ms "
               f"({b['ours_ns_per_vertex']:.1f} ns/vertex); fill of the output (fresh) {ms(b['fill_fresh'])} ms "
               f"(ratio {b['per_fill']:.2f}); Python loop over `refine` {ms(b['python_loop'])} ms "
-              f"(x{b['x_loop']:.0f}, extrapolated from 5%); {cat}.", "",
+              f"(x{b['x_loop']:.1f}, extrapolated from 5%; a call that only filled its output would be "
+              f"x{b['x_loop_fill_bound']:.1f}); {cat}.", "",
               "| output points | ours out= ns/pt | fill warm ns/pt | ours fresh ns/pt | fill fresh ns/pt |",
               "|---|---|---|---|---|"]
     for r in res["scaling"]:

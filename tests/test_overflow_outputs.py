@@ -1,6 +1,7 @@
 """Huge but finite coordinates give finite outputs (normals, curvature), never NaN."""
 
 import math
+import re
 
 import numpy as np
 
@@ -21,3 +22,27 @@ def test_curvature_of_huge_circle():
     t = np.linspace(0, 2 * np.pi, 12, endpoint=False)
     k = menger_curvature(np.stack([R * np.cos(t), R * np.sin(t)], axis=1), closed=True)
     assert all(math.isclose(x, 1 / R, rel_tol=1e-9) for x in k)
+
+
+def test_float32_formats_refuse_coordinates_they_cannot_hold(cli, tmp_path):
+    # STL and glTF store float32 (max 3.4028235e38); a torus of radius 1e200 used to be written
+    # with inf coordinates and NaN normals.  OBJ is float64 text and still takes it.
+    for ext, fmt in ((".stl", "STL"), (".glb", "glTF")):
+        out = tmp_path / f"t{ext}"
+        r = cli("torus", "--major", "1e200", "--minor", "1e199", "--sides", "8", "6", "--levels", "1", "-o", out)
+        assert r.returncode != 0 and not out.exists()
+        assert f"{fmt} stores float32 coordinates" in r.stderr
+        # every torus point is within R + r of the centre and at least R - r from the axis, so its
+        # largest coordinate is between (R - r)/sqrt(2) and R + r
+        reach = float(re.search(r"this mesh reaches ([0-9.e+]+):", r.stderr).group(1))
+        assert 0.9e200 / math.sqrt(2) <= reach <= 1.1e200 * (1 + 1e-12)
+    r = cli("torus", "--major", "1e200", "--minor", "1e199", "--sides", "8", "6", "--levels", "1",
+            "-o", tmp_path / "t.obj")
+    assert r.returncode == 0, r.stderr
+    # Just inside the float32 range is accepted and stays finite.
+    from subdiv.surface.mesh import grid_mesh
+    from subdiv.surface.stl import encode_stl
+
+    data = encode_stl(grid_mesh([[[0, 0, 0], [0, 3e38, 0]], [[3e38, 0, 0], [3e38, 3e38, 0]]]))
+    assert np.isfinite(np.frombuffer(data[84:], dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)),
+                                                                  ("a", "<u2")]))["v"]).all()

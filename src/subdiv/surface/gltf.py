@@ -15,7 +15,7 @@ import struct
 import numpy as np
 
 from ..errors import ResourceLimitError
-from .mesh import Mesh
+from .mesh import Mesh, check_float32
 
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 _FLOAT, _UNSIGNED_INT = 5126, 5125
@@ -36,6 +36,7 @@ def encode_glb(mesh: Mesh, name: str = "subdiv surface") -> bytes:
     >>> data[:4], int.from_bytes(data[4:8], "little"), len(data) % 4
     (b'glTF', 2, 0)
     """
+    check_float32(mesh, "glTF")
     pos = np.ascontiguousarray(mesh.vertices, dtype="<f4")
     nrm = np.ascontiguousarray(mesh.normals, dtype="<f4")
     idx = np.ascontiguousarray(mesh.triangles(), dtype="<u4")

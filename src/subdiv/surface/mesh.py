@@ -50,6 +50,30 @@ class Mesh:
         return np.concatenate([f[:, [0, 1, 2]], f[:, [0, 2, 3]]], axis=1).reshape(-1, 3)
 
 
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def check_float32(mesh: Mesh, fmt: str) -> None:
+    """Refuse a mesh whose coordinates a float32 format (STL, glTF) would turn into infinities.
+
+    Casting silently gives ``inf`` beyond ``3.4e38``, a file that loads as
+    garbage; the float64 formats (OBJ, JSON, ``.npy``) hold such meshes.
+
+    Examples
+    --------
+    >>> check_float32(Mesh(np.full((1, 3), 1e39), np.zeros((0, 3), int), np.zeros((1, 3))), "STL")
+    Traceback (most recent call last):
+        ...
+    subdiv.errors.FormatError: STL stores float32 coordinates (magnitude at most 3.4e+38); this mesh reaches 1e+39: scale it down, or write .obj or .json
+    """
+    big = float(np.max(np.abs(mesh.vertices))) if mesh.vertices.size else 0.0
+    if big > _FLOAT32_MAX:
+        from ..errors import FormatError
+
+        raise FormatError(f"{fmt} stores float32 coordinates (magnitude at most {_FLOAT32_MAX:.2g}); this mesh "
+                          f"reaches {big:.3g}: scale it down, or write .obj or .json")
+
+
 def _as_space(G: np.ndarray) -> np.ndarray:
     d = G.shape[2]
     if d == 3:

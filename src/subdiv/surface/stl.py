@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .mesh import Mesh
+from .mesh import Mesh, check_float32
 
 _RECORD = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
 
@@ -44,6 +44,7 @@ def encode_stl(mesh: Mesh, header: str = "subdiv surface") -> bytes:
     >>> len(data), int.from_bytes(data[80:84], "little")
     (184, 2)
     """
+    check_float32(mesh, "STL")
     tris = mesh.triangles()
     rec = np.zeros(len(tris), dtype=_RECORD)
     rec["normal"] = facet_normals(mesh.vertices, tris)

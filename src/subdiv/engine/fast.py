@@ -273,7 +273,7 @@ class OpenPlan:
         return (self._q_hi(n) + 1) * self.tables[-1].P - self.shift + self.app
 
     def matrix(self, n: int):
-        """Whole-curve linear map of a short curve (``n < n_split``) as :func:`_chunks`, or None if too big."""
+        """Whole-curve linear map of a short curve (``n < n_split``) as ``_chunks`` blocks, or None if too big."""
         if n not in self._matrices:
             with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported once, by refine()
                 M = reference.refine(np.eye(n), self.steps, self.mode)

@@ -343,10 +343,12 @@ def test_custom_mask_refines_like_its_rules(live):
 def test_analysis_missing_is_reported_not_raised(monkeypatch):
     monkeypatch.setitem(sys.modules, "subdiv.analysis", None)  # import now raises ImportError
     monkeypatch.setattr(api, "_ANALYSIS_CACHE", type(api._ANALYSIS_CACHE)())
-    r = api.analyze({"scheme": "dlg", "params": {"w": "1/16"}})
+    # bspline: building DLG or Tan schemes runs their divergence check, which lives in the
+    # (here blocked) analysis package, so this test must not depend on import order
+    r = api.analyze({"scheme": "bspline", "params": {"degree": "3"}})
     assert r["analysis"] is None
     assert len(r["unavailable"]) == 1 and r["unavailable"][0].startswith("analysis unavailable:")
-    assert r["params"] == {"w": "1/16"}
+    assert r["params"] == {"degree": "3"}
 
 
 ANALYZE_ERRORS = [

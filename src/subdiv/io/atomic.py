@@ -9,7 +9,8 @@ import tempfile
 from ..errors import FormatError
 
 
-def _umask() -> int:
+def current_umask() -> int:
+    """The process umask, read without changing it (``os.umask`` can only set it)."""
     # Reading it from /proc avoids the process-wide umask(0) window that would race other threads.
     try:
         with open("/proc/self/status") as fh:
@@ -102,7 +103,7 @@ def publish(tmp: str, path: str) -> None:
     """
     try:
         # mkstemp makes private files; outputs get the permissions open() would give them
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~current_umask())
         os.replace(tmp, path)
     except BaseException as exc:
         discard(tmp)

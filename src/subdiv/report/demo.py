@@ -374,8 +374,9 @@ def build_demo(outdir: str, progress=None) -> list:
     try:
         os.makedirs(parent, exist_ok=True)
         stage = tempfile.mkdtemp(prefix=".subdiv-demo-", dir=parent)
-        umask = os.umask(0)
-        os.umask(umask)
+        from ..io.atomic import current_umask
+
+        umask = current_umask()  # read without the process-wide os.umask(0) window
         os.chmod(stage, 0o777 & ~umask)  # mkdtemp makes it private; the result is an ordinary directory
     except OSError as exc:
         raise FormatError(f"cannot write the demo into {outdir!r}: {exc.strerror or exc}") from None

@@ -115,7 +115,7 @@ class _Setting:
             self._line[mode] = b
         return (n << self.levels) + b
 
-    def may_overflow(self, P: np.ndarray) -> bool:
+    def may_overflow(self, P: np.ndarray, big=None) -> bool:
         """False if the output provably stays finite, so the scan for inf/NaN can be skipped.
 
         Each level multiplies the largest coordinate by at most the l1 norm of
@@ -128,7 +128,8 @@ class _Setting:
             for st in self.steps:
                 g *= 16.0 * max(float(np.abs(st.even).sum()), float(np.abs(st.odd).sum()), 1.0)
             self._growth = g
-        big = max(float(P.max(initial=0.0)), -float(P.min(initial=0.0)))  # max |P| without an abs temporary
+        if big is None:  # max |P| without an abs temporary (refine_many has it from packing)
+            big = max(float(P.max(initial=0.0)), -float(P.min(initial=0.0)))
         return not big * self._growth < 1e300
 
     def plan(self, mode: str):
@@ -271,7 +272,7 @@ def _finite_small(a: np.ndarray) -> bool:
     return np.vdot(a, _ZEROS[:a.size]) == 0.0
 
 
-def _check_finite(setting, X, out) -> None:
+def _check_finite(setting, X, out, big=None) -> None:
     """Inputs are checked finite, so a non-finite output is float64 overflow: report it.
 
     Large outputs first try the a-priori bound (a pass over the input only);
@@ -282,7 +283,7 @@ def _check_finite(setting, X, out) -> None:
         # small outputs: one dot is cheaper than entering np.errstate
         if _finite_small(out):
             return
-    elif not setting.may_overflow(X):
+    elif not setting.may_overflow(X, big):
         return
     with np.errstate(over="ignore", invalid="ignore"):
         if np.isfinite(out.sum()) or np.isfinite(out).all():
@@ -304,20 +305,45 @@ def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> Non
             out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
 
 
-def _groups(curves) -> list:
-    """Curves packed by shape kind: ``[(X, ns, flat, indices), ...]``, one entry per (d, 1-D or not).
+class _Group:
+    """Curves of one kind packed in ``X`` (rows ``ns[k]`` each); ``idx``: their input positions.
 
-    The common case (a list of 2-D numeric arrays of one dimension, or one 3-D
-    array) is packed with a few C-level numpy calls; anything else is
-    validated curve by curve, with errors naming the curve.
+    ``bad_row`` (first non-finite packed row, -1 if none) and ``maxabs`` are
+    known when :func:`_kernel.pack <subdiv.engine.fast>` packed them, else None.
+    """
+
+    __slots__ = ("X", "ns", "flat", "idx", "bad_row", "maxabs")
+
+    def __init__(self, X, ns, flat, idx, bad_row=None, maxabs=None):
+        self.X, self.ns, self.flat, self.idx, self.bad_row, self.maxabs = X, ns, flat, idx, bad_row, maxabs
+
+    def position(self, j: int) -> int:
+        """Input index of the group's ``j``-th curve."""
+        return j if self.idx is None else int(self.idx[j])
+
+
+def _groups(curves) -> list:
+    """Curves packed by shape kind: one :class:`_Group` per (d, 1-D or not).
+
+    The common case (a list of C-contiguous float64 ``(n, d)`` arrays) is
+    packed by one compiled call that also finds non-finite values and the
+    largest coordinate; other numeric 2-D arrays (or one 3-D array) take a
+    few numpy calls; anything else is validated curve by curve, with errors
+    naming the curve.
     """
     if isinstance(curves, np.ndarray) and curves.ndim == 3 and curves.dtype.kind in "fiu":
         k, n, d = curves.shape
         X = np.ascontiguousarray(curves, dtype=np.float64).reshape(k * n, d)
-        return [(X, np.full(k, n, dtype=np.int64), False, np.arange(k))]
+        return [_Group(X, np.full(k, n, dtype=np.int64), False, np.arange(k))]
     curves = list(curves)
     if not curves:
         return []
+    packed = fast.pack(curves)
+    if packed is not None:
+        X, ns, bad_row, maxabs = packed
+        if ns.min() == 0:
+            raise PointsError(f"curve {int(np.flatnonzero(ns == 0)[0])}: no points given")
+        return [_Group(X, ns, False, None, bad_row, maxabs)]
     shapes = _shapes_2d(curves)
     if shapes is None:
         curves, flats = _validate_each(curves)
@@ -335,7 +361,7 @@ def _groups(curves) -> list:
         part = [curves[i] for i in idx] if len(idx) < len(curves) else curves
         X = np.concatenate(part).astype(np.float64, copy=False)
         flat = flats is not None and bool(flats[idx[0]])
-        groups.append((X, ns[idx], flat, idx))
+        groups.append(_Group(X, ns[idx], flat, idx))
     return groups
 
 
@@ -388,35 +414,39 @@ def refine_many(curves, scheme, levels: int = 1, closed: bool = True, boundary=N
     mode = _mode(closed, boundary)
     setting = _setting(scheme, levels, first_level)
     groups = _groups(curves)
+    need = setting.need(mode)
     prepared = []
-    for X, ns, flat, idx in groups:
-        if not np.isfinite(X).all():
-            row = int(np.argwhere(~np.isfinite(X))[0][0])
-            j = int(np.searchsorted(np.cumsum(ns), row, side="right"))
-            raise PointsError(f"curve {int(idx[j])}: point {row - int(ns[:j].sum())} has a NaN or infinite coordinate")
-        need = setting.need(mode)
-        if (ns < need).any():
-            j = int(np.flatnonzero(ns < need)[0])
-            raise PointsError(f"curve {int(idx[j])}: {_too_few(setting, mode, levels, int(ns[j]), need)}")
-        prepared.append(setting.count(mode, ns))
-    dims = {g[0].shape[1] for g in groups}
+    for g in groups:
+        bad_row = g.bad_row
+        if bad_row is None:
+            finite = np.isfinite(g.X).all()
+            bad_row = -1 if finite else int(np.argwhere(~np.isfinite(g.X))[0][0])
+        if bad_row >= 0:
+            j = int(np.searchsorted(np.cumsum(g.ns), bad_row, side="right"))
+            raise PointsError(f"curve {g.position(j)}: point {bad_row - int(g.ns[:j].sum())} "
+                              "has a NaN or infinite coordinate")
+        if g.ns.min() < need:
+            j = int(np.flatnonzero(g.ns < need)[0])
+            raise PointsError(f"curve {g.position(j)}: {_too_few(setting, mode, levels, int(g.ns[j]), need)}")
+        prepared.append(setting.count(mode, g.ns))
+    dims = {g.X.shape[1] for g in groups}
     if len(dims) == 1:
         check_output_size(sum(int(c.sum()) for c in prepared), dims.pop())
     else:  # mixed dimensions: state the total as 1-D values
-        check_output_size(sum(int(c.sum()) * g[0].shape[1] for c, g in zip(prepared, groups)), 1,
+        check_output_size(sum(int(c.sum()) * g.X.shape[1] for c, g in zip(prepared, groups)), 1,
                           what="output (all dimensions, counted as single coordinates)")
     if len(groups) == 1:  # one dimension: the group's order is the input order
-        X, ns, flat, _ = groups[0]
-        return _refine_group(setting, mode, X, ns, prepared[0], flat)
-    results = [None] * sum(len(g[3]) for g in groups)
-    for (X, ns, flat, idx), counts in zip(groups, prepared):
-        for k, r in zip(idx.tolist(), _refine_group(setting, mode, X, ns, counts, flat)):
+        return _refine_group(setting, mode, groups[0], prepared[0])
+    results = [None] * sum(len(g.ns) for g in groups)
+    for g, counts in zip(groups, prepared):
+        for k, r in zip(g.idx.tolist(), _refine_group(setting, mode, g, counts)):
             results[k] = r
     return results
 
 
-def _refine_group(setting, mode, X, ns, counts, flat) -> list:
-    """Refine curves of one dimension packed in ``X``; a list of views into one output buffer."""
+def _refine_group(setting, mode, group, counts) -> list:
+    """Refine one :class:`_Group` of curves; a list of views into one output buffer."""
+    X, ns, flat = group.X, group.ns, group.flat
     d = X.shape[1]
     starts = fast._starts(ns)
     out_starts = fast._starts(counts)
@@ -432,7 +462,7 @@ def _refine_group(setting, mode, X, ns, counts, flat) -> list:
     else:
         _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts)
     if setting.levels:
-        _check_finite(setting, X, out)
+        _check_finite(setting, X, out, group.maxabs)
     ends = (out_starts + counts).tolist()
     if flat:
         col = out[:, 0]

@@ -91,12 +91,25 @@ static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ss
  * The table is interleaved, Wd[m, r*D + c] = W[m, r], so that NB phases of
  * D coordinates are NB*D consecutive doubles of both the table row and the
  * output: the accumulators are the output vectors themselves (no shuffles
- * before the store).  Each input point is pre-expanded (expand) into its pattern vectors
- * (x0 x1 x0 x1 for D = 2, x0 x1 x2 x0 / x1 x2 x0 x1 / x2 x0 x1 x2 for D = 3).
+ * before the store).  Each input point is multiplied as a "pattern" vector
+ * that repeats its coordinates: a broadcast of x0 (D = 1), x0 x1 x0 x1
+ * (D = 2, one 16-byte broadcast load), the point itself (D = 4).  D = 3
+ * needs three patterns (x0 x1 x2 x0 / x1 x2 x0 x1 / x2 x0 x1 x2), which X
+ * holds pre-expanded (expand3), 12 doubles per point.
  * NB*D/4 accumulators stay in registers (8 of the 16 AVX registers; 12
  * for D = 3, measured 1.4x faster there than blocks of 8 phases). */
 #define NACC(D, NB) ((NB) * (D) / 4)
 #define NPAT(D) ((D) == 3 ? 3 : 1)
+#define XSTRIDE(D) ((D) == 3 ? 12 : (D)) /* doubles per input point as the loop reads it */
+static inline v4d pattern(const double *x, int D, int v)
+{
+    switch (D) {
+    case 1: return (v4d){x[0], x[0], x[0], x[0]};
+    case 2: return (v4d){x[0], x[1], x[0], x[1]};
+    case 3: return *(const v4d *)(x + 4 * v);
+    default: return *(const v4d *)x;
+    }
+}
 #define VSEG(NAME, D, NB)                                                               \
     SUBDIV_CLONES static void NAME(const double *restrict X, const double *restrict W,  \
                                    Py_ssize_t T, Py_ssize_t P, Py_ssize_t S,            \
@@ -106,12 +119,14 @@ static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ss
             for (Py_ssize_t r0 = 0; r0 < P; r0 += (NB)) {                               \
                 v4d acc[NACC(D, NB)];                                                   \
                 for (int v = 0; v < NACC(D, NB); v++) acc[v] = (v4d){0, 0, 0, 0};       \
-                const double *x = X + q * 4 * NPAT(D);                                  \
+                const double *x = X + q * XSTRIDE(D);                                   \
                 const double *w = W + r0 * (D);                                         \
-                for (Py_ssize_t m = 0; m < T; m++, x += 4 * NPAT(D), w += S)            \
+                for (Py_ssize_t m = 0; m < T; m++, x += XSTRIDE(D), w += S) {           \
+                    v4d pv[NPAT(D)];                                                    \
+                    for (int v = 0; v < NPAT(D); v++) pv[v] = pattern(x, (D), v);       \
                     for (int v = 0; v < NACC(D, NB); v++)                               \
-                        acc[v] += *(const v4d *)(w + 4 * v) *                           \
-                                  *(const v4d *)(x + 4 * (v % NPAT(D)));                \
+                        acc[v] += *(const v4d *)(w + 4 * v) * pv[v % NPAT(D)];          \
+                }                                                                       \
                 double *o = out + (q * P + r0) * (D);                                   \
                 if (r0 + (NB) <= P) {                                                   \
                     for (int v = 0; v < NACC(D, NB); v++) PUT4(o + 4 * v, acc[v]);      \
@@ -129,12 +144,11 @@ VSEG(segment_d2, 2, 16)
 VSEG(segment_d3, 3, 16)
 VSEG(segment_d4, 4, 8)
 
-/* Pattern vectors of rows [0, rows) of X: 4*NPAT(d) doubles per point. */
-static void expand(const double *X, Py_ssize_t d, Py_ssize_t rows, double *pat)
+/* The three pattern vectors of each of rows [0, rows) of 3-D points X. */
+static void expand3(const double *X, Py_ssize_t rows, double *pat)
 {
-    const int np = NPAT(d);
     for (Py_ssize_t j = 0; j < rows; j++)
-        for (int k = 0; k < 4 * np; k++) pat[j * 4 * np + k] = X[j * d + k % d];
+        for (int k = 0; k < 12; k++) pat[j * 12 + k] = X[j * 3 + k % 3];
 }
 #endif
 
@@ -165,17 +179,18 @@ static void apply_segment(const double *xs, Py_ssize_t d, const double *W, Py_ss
         /* Non-temporal stores need 16-byte aligned rows (every block start
          * is, if the segment's is, except a partial last block: memcpy). */
         int st = stream && ((uintptr_t)os) % 16 == 0 && nq * P * d * 8 >= STREAM_SEGMENT_BYTES;
+        switch (d) {
+        case 1: segment_d1(xs, W, T, P, S, nq, os, st); return;
+        case 2: segment_d2(xs, W, T, P, S, nq, os, st); return;
+        case 4: segment_d4(xs, W, T, P, S, nq, os, st); return;
+        default: break;
+        }
         Py_ssize_t rows = nq + T - 1;
-        double buf[4 * 3 * 64];
-        double *pat = rows <= 64 ? buf : (double *)malloc(sizeof(double) * 4 * NPAT(d) * rows);
+        double buf[12 * 64];
+        double *pat = rows <= 64 ? buf : (double *)malloc(sizeof(double) * 12 * rows);
         if (pat != NULL) {
-            expand(xs, d, rows, pat);
-            switch (d) {
-            case 1: segment_d1(pat, W, T, P, S, nq, os, st); break;
-            case 2: segment_d2(pat, W, T, P, S, nq, os, st); break;
-            case 3: segment_d3(pat, W, T, P, S, nq, os, st); break;
-            default: segment_d4(pat, W, T, P, S, nq, os, st); break;
-            }
+            expand3(xs, rows, pat);
+            segment_d3(pat, W, T, P, S, nq, os, st);
             if (pat != buf) free(pat);
             return;
         }
@@ -346,9 +361,135 @@ done:
     return result;
 }
 
+PyDoc_STRVAR(pack_doc,
+"pack(curves, d, ns, alloc)\n--\n\n"
+"Pack a list of curves into one buffer for refine_many.  If every item is a\n"
+"C-contiguous float64 array of shape (n_k, d), all of one type, writes n_k into the int64\n"
+"buffer ns, calls alloc(sum n_k) once for a writable float64 buffer of that\n"
+"many rows, copies the curves into it in order and returns\n"
+"(buffer, max |x|, first non-finite row or -1).  Returns None, having\n"
+"written nothing, if some item is not such an array: the caller then\n"
+"validates the curves one by one and reports the offending one.");
+
+/* The largest |x| of the packed values (for the overflow bound of
+ * refine_many) and the first NaN or infinity (an input error).  The main
+ * loop is branch-free max and or reductions on vectors (a branchy scalar
+ * loop cost 2.5 ns per value); the search for the bad value runs only if
+ * there is one.  *maxabs carries the maximum over successive calls. */
+#ifdef HAVE_V4D
+typedef int64_t v4i __attribute__((vector_size(32), aligned(8)));
+#endif
+SUBDIV_CLONES static Py_ssize_t scan_values(const double *x, Py_ssize_t n, double *maxabs)
+{
+    double mx = *maxabs;
+    int nan = 0;
+    Py_ssize_t i = 0;
+#ifdef HAVE_V4D
+    const v4i nosign = {INT64_MAX, INT64_MAX, INT64_MAX, INT64_MAX};
+    v4i m = {0, 0, 0, 0}, bad = {0, 0, 0, 0};
+    for (; i + 4 <= n; i += 4) {
+        v4d a = (v4d)((v4i)(*(const v4d *)(x + i)) & nosign);
+        v4i gt = a > (v4d)m;
+        m = ((v4i)a & gt) | (m & ~gt);
+        bad |= a != a;
+    }
+    for (int j = 0; j < 4; j++) {
+        mx = ((v4d)m)[j] > mx ? ((v4d)m)[j] : mx;
+        nan |= bad[j] != 0;
+    }
+#endif
+    for (; i < n; i++) {
+        double a = x[i] < 0 ? -x[i] : x[i];
+        mx = a > mx ? a : mx;
+        nan |= a != a;
+    }
+    *maxabs = mx;
+    if (!nan && mx <= 1.7976931348623157e308) return -1;
+    for (i = 0; i < n; i++)
+        if (!(x[i] - x[i] == 0.0)) return i;
+    return -1;
+}
+
+static PyObject *pack(PyObject *self, PyObject *args)
+{
+    PyObject *curves, *nso, *alloc;
+    Py_ssize_t d;
+    if (!PyArg_ParseTuple(args, "OnOO", &curves, &d, &nso, &alloc)) return NULL;
+    PyObject *seq = PySequence_Fast(curves, "pack: curves must be a sequence");
+    if (seq == NULL) return NULL;
+    Py_ssize_t k = PySequence_Fast_GET_SIZE(seq), got = 0, total = 0;
+    PyObject **items = PySequence_Fast_ITEMS(seq);
+    PyObject *result = NULL, *buf = NULL;
+    Py_buffer nsv, ov;
+    int have_ns = 0, have_o = 0;
+    Py_buffer *views = PyMem_Calloc(k + 1, sizeof(Py_buffer));
+    if (views == NULL) { PyErr_NoMemory(); goto done; }
+    if (get_buffer(nso, &nsv, 1, 1, "ns") < 0) goto done;
+    have_ns = 1;
+    if (d < 1 || nsv.len / 8 < k) {
+        PyErr_SetString(PyExc_ValueError, "pack: d must be positive and ns must hold one count per curve");
+        goto done;
+    }
+    int64_t *ns = (int64_t *)nsv.buf;
+    for (; got < k; got++) {
+        Py_buffer *v = &views[got];
+        if (Py_TYPE(items[got]) != Py_TYPE(items[0])) { /* e.g. a masked array among arrays */
+            result = Py_None;
+            goto done;
+        }
+        if (PyObject_GetBuffer(items[got], v, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
+            PyErr_Clear(); /* not a contiguous buffer: the caller's slow path says why */
+            result = Py_None;
+            goto done;
+        }
+        const char *f = v->format ? v->format : "B";
+        if (*f == '<' || *f == '=' || *f == '@') f++;
+        if (v->itemsize != 8 || strcmp(f, "d") != 0 || v->ndim != 2 || v->shape[1] != d) {
+            got++;
+            result = Py_None;
+            goto done;
+        }
+        ns[got] = v->shape[0];
+        total += v->shape[0];
+    }
+    buf = PyObject_CallFunction(alloc, "n", total);
+    if (buf == NULL) goto done;
+    if (get_buffer(buf, &ov, 1, 0, "alloc()") < 0) goto done;
+    have_o = 1;
+    if (ov.len != total * d * 8) {
+        PyErr_SetString(PyExc_ValueError, "pack: alloc(rows) must return rows x d float64 values");
+        goto done;
+    }
+    double maxabs = 0.0;
+    Py_ssize_t bad = -1, row = 0;
+    Py_BEGIN_ALLOW_THREADS
+    char *o = (char *)ov.buf;
+    for (Py_ssize_t i = 0; i < k; i++) {
+        memcpy(o, views[i].buf, (size_t)views[i].len);
+        /* scanned while the curve is in L1, not in a second pass */
+        Py_ssize_t b = scan_values((const double *)views[i].buf, views[i].len / 8, &maxabs);
+        if (b >= 0 && bad < 0) bad = row * d + b;
+        o += views[i].len;
+        row += views[i].shape[0];
+    }
+    Py_END_ALLOW_THREADS
+    result = Py_BuildValue("Odn", buf, maxabs, bad < 0 ? (Py_ssize_t)-1 : bad / d);
+done:
+    if (result == Py_None) Py_INCREF(result);
+    if (views != NULL)
+        for (Py_ssize_t i = 0; i < got; i++) PyBuffer_Release(&views[i]);
+    PyMem_Free(views);
+    if (have_ns) PyBuffer_Release(&nsv);
+    if (have_o) PyBuffer_Release(&ov);
+    Py_XDECREF(buf);
+    Py_DECREF(seq);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"polyphase", polyphase, METH_VARARGS, polyphase_doc},
     {"program", program, METH_VARARGS, program_doc},
+    {"pack", pack, METH_VARARGS, pack_doc},
     {NULL, NULL, 0, NULL},
 };
 

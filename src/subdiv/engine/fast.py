@@ -71,6 +71,22 @@ def _starts(counts: np.ndarray) -> np.ndarray:
     return s
 
 
+def pack(curves: list):
+    """``(X, ns, first non-finite row or -1, max |x|)`` for a list of C-contiguous float64
+    ``(n, d)`` arrays of one ``d``, packed by one compiled call; None for any other list
+    (or without the kernel)."""
+    first = curves[0]
+    if _kernel is None or type(first) is not np.ndarray or first.ndim != 2 or not first.shape[1]:
+        return None
+    ns = np.empty(len(curves), dtype=np.int64)
+    d = first.shape[1]
+    got = _kernel.pack(curves, d, ns, lambda rows: np.empty((rows, d)))
+    if got is None:
+        return None
+    X, maxabs, bad_row = got
+    return X, ns, bad_row, maxabs
+
+
 def _segs(xb, nq, orow) -> np.ndarray:
     """Segment table of the kernel: rows (first input row, blocks, first output row)."""
     return np.ascontiguousarray(np.stack([xb, nq, orow], axis=1), dtype=np.int64)

@@ -486,10 +486,61 @@ done:
     return result;
 }
 
+PyDoc_STRVAR(tile_doc,
+"tile(template, xb, orow, at, segs)\n--\n\n"
+"segs[at[i] + j] = template[j] + (0, 0, xb[i], 0, orow[i]) for every curve i\n"
+"and template row j: the segment rows of many curves that share one plan\n"
+"(template (S, 5), xb / orow / at int64 of one length, segs (rows, 5)).\n"
+"Rows are checked to lie inside segs.  refine_many builds its segment table\n"
+"with it, because numpy broadcasting over (curves, S, 5) with small inner\n"
+"dimensions costs about 10 ns per value.");
+
+static PyObject *tile(PyObject *self, PyObject *args)
+{
+    PyObject *to, *xo, *oo, *ao, *so;
+    if (!PyArg_ParseTuple(args, "OOOOO", &to, &xo, &oo, &ao, &so)) return NULL;
+    Py_buffer v[5];
+    PyObject *objs[5] = {to, xo, oo, ao, so};
+    const char *names[5] = {"template", "xb", "orow", "at", "segs"};
+    int got = 0;
+    PyObject *result = NULL;
+    for (; got < 5; got++)
+        if (get_buffer(objs[got], &v[got], got == 4, 1, names[got]) < 0) goto done;
+    Py_ssize_t S = v[0].len / 40, k = v[1].len / 8, rows = v[4].len / 40;
+    if (v[0].len % 40 || v[4].len % 40 || v[2].len / 8 != k || v[3].len / 8 != k) {
+        PyErr_SetString(PyExc_ValueError, "tile: template and segs must be (rows, 5); xb, orow, at of one length");
+        goto done;
+    }
+    const int64_t *T = v[0].buf, *xb = v[1].buf, *orow = v[2].buf, *at = v[3].buf;
+    int64_t *sg = v[4].buf;
+    for (Py_ssize_t i = 0; i < k; i++)
+        if (at[i] < 0 || at[i] + S > rows) {
+            PyErr_Format(PyExc_IndexError, "tile: curve %zd writes outside segs", i);
+            goto done;
+        }
+    for (Py_ssize_t i = 0; i < k; i++) {
+        int64_t *o = sg + at[i] * 5;
+        for (Py_ssize_t j = 0; j < S; j++, o += 5) {
+            const int64_t *t = T + j * 5;
+            o[0] = t[0];
+            o[1] = t[1];
+            o[2] = t[2] + xb[i];
+            o[3] = t[3];
+            o[4] = t[4] + orow[i];
+        }
+    }
+    result = Py_None;
+    Py_INCREF(result);
+done:
+    for (int i = 0; i < got; i++) PyBuffer_Release(&v[i]);
+    return result;
+}
+
 static PyMethodDef methods[] = {
     {"polyphase", polyphase, METH_VARARGS, polyphase_doc},
     {"program", program, METH_VARARGS, program_doc},
     {"pack", pack, METH_VARARGS, pack_doc},
+    {"tile", tile, METH_VARARGS, tile_doc},
     {NULL, NULL, 0, NULL},
 };
 

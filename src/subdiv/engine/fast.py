@@ -232,7 +232,7 @@ class OpenPlan:
                                    np.int64).reshape(-1, 5)
         self._tmpl_right = np.array([(1 + L + j, 0, c0, 1, r0) for j, (_, c0, r0) in enumerate(self.right)],
                                     np.int64).reshape(-1, 5)
-        self._matrices, self._one = {}, {}
+        self._matrices, self._one, self._heads = {}, {}, {}
 
     def _interior_blocks(self, probe, block_starts, W: int) -> int:
         """How many consecutive ``P``-row blocks of ``probe`` (starting at ``block_starts``, in order)
@@ -308,9 +308,9 @@ class OpenPlan:
         """
         t = self.tables[-1]
         tables = [t] + [c[0] for c in self.left] + [c[0] for c in self.right]
-        L = len(self.left)
+        L, R = len(self.left), len(self.right)
         nseg = np.zeros(len(ns), dtype=np.int64)  # segments per curve, to lay them out in address order
-        parts, fallback = [], []  # (curve indices, (k, segments, 5) rows)
+        fallback, short = [], []
         long = ns >= self.n_split
         li = np.flatnonzero(long)
         stages_ = []
@@ -326,49 +326,40 @@ class OpenPlan:
             q_hi = self._q_hi(n) + self._right_extra
             if np.any(self.q_lo + t.off < a) or np.any(q_hi + t.off + t.taps - 1 > b):
                 raise AssertionError("interior stencil outside the computed data")
-            o = out_starts[li]
-            # rows = per-chunk template + per-curve base, by broadcasting (contiguous writes)
-            k, R = len(li), len(self.right)
-            rows = np.empty((k, L + 1 + R, 5), dtype=np.int64)
-            base = np.zeros((k, 5), dtype=np.int64)
-            if L:
-                base[:, 2], base[:, 4] = st0, o
-                np.add(self._tmpl_left, base[:, None, :], out=rows[:, :L])
-            rows[:, L, 0], rows[:, L, 1] = 0, len(stages_)
-            rows[:, L, 2] = xs + (self.q_lo + t.off - a)
-            rows[:, L, 3] = q_hi - self.q_lo + 1
-            rows[:, L, 4] = o + self.f_left
-            if R:
-                base[:, 2], base[:, 4] = st0 + n - self.window, o + counts[li] - self.k_right
-                np.add(self._tmpl_right, base[:, None, :], out=rows[:, L + 1:])
-            nseg[li] = rows.shape[1]
-            parts.append((li, rows))
+            nseg[li] = L + 1 + R
         si = np.flatnonzero(~long)
-        for n in (np.unique(ns[si]) if len(si) else ()):
-            sel = si[ns[si] == n]
-            chunks = self.matrix(int(n))
+        for n_ in (np.unique(ns[si]) if len(si) else ()):
+            sel = si[ns[si] == n_]
+            chunks = self.matrix(int(n_))
             if chunks is None:
                 fallback.append(sel)
                 continue
             tmpl = np.array([(len(tables) + j, 0, c0, 1, r0) for j, (_, c0, r0) in enumerate(chunks)], np.int64)
             tables += [c[0] for c in chunks]
-            base = np.zeros((len(sel), 5), dtype=np.int64)
-            base[:, 2], base[:, 4] = starts[sel], out_starts[sel]
-            rows = tmpl[None] + base[:, None, :]
             nseg[sel] = len(chunks)
-            parts.append((sel, rows))
-        # Each curve's segments go to its own slot of width max(nseg): the
-        # table is then in address order (curves are packed in order) without
-        # sorting it.  Unused slots are empty segments (nq = 0), which the
-        # kernel skips.
-        if len(parts) == 1 and len(parts[0][0]) == len(ns):
-            segs = parts[0][1].reshape(-1, 5)
-        else:
-            segs = np.zeros((len(ns), int(nseg.max(initial=0)), 5), dtype=np.int64)
-            for idx, rows in parts:
-                segs[idx, :rows.shape[1]] = rows
-            segs = segs.reshape(-1, 5)
+            short.append((sel, tmpl))
+        # Each curve's segments are rows at[k] .. at[k] + nseg[k] - 1: the table
+        # is in address order (curves are packed in order) without a sort.
+        at = _starts(nseg)
+        segs = np.empty((int(nseg.sum()), 5), dtype=np.int64)
+        if len(li):
+            o, pos = out_starts[li], at[li]
+            _kernel.tile(self._tmpl_head(len(stages_)), st0, o, pos, segs)
+            _kernel.tile(self._tmpl_right, st0 + n - self.window, o + counts[li] - self.k_right, pos + (L + 1), segs)
+            mid = pos + L
+            segs[mid, 2] = xs + (self.q_lo + t.off - a)
+            segs[mid, 3] = q_hi - self.q_lo + 1
+        for sel, tmpl in short:
+            _kernel.tile(tmpl, starts[sel], out_starts[sel], at[sel], segs)
         return stages_, tables, segs, (np.concatenate(fallback) if fallback else np.zeros(0, dtype=np.int64))
+
+    def _tmpl_head(self, source: int) -> np.ndarray:
+        """Template rows of the left end blocks and the interior (whose ``xb`` and ``nq`` the caller sets)."""
+        head = self._heads.get(source)
+        if head is None:
+            head = self._heads[source] = np.concatenate(
+                [self._tmpl_left, np.array([[0, source, 0, 0, self.f_left]], np.int64)])
+        return head
 
     def execute(self, recipe, X, out, stream: bool = False, bound=None) -> None:
         stages_, tables, segs, _ = recipe

@@ -260,14 +260,29 @@ PyDoc_STRVAR(polyphase_doc,
 "C-contiguous float64 with d columns; W is the interleaved float64 table\n"
 "(T, Ppad*d), W[m, r*d + c] = weight of tap m for phase r, Ppad a multiple\n"
 "of 16 and P <= Ppad phases used.  Indices are checked.  With\n"
-"streaming, outputs over 32 MB bypass the cache (non-temporal stores).");
+"streaming, outputs over 32 MB bypass the cache (non-temporal stores).\n"
+"With wrap = an int w, X is read periodically: row j of the input is\n"
+"X[(j + w) mod len(X)] (a closed curve, without a wrapped copy in Python).");
+
+/* Rows [0, rows) of the periodic extension ext[j] = X[(j + off) mod m], in runs of memcpy. */
+static void wrap_rows(const double *X, Py_ssize_t m, Py_ssize_t d, Py_ssize_t off, Py_ssize_t rows, double *ext)
+{
+    Py_ssize_t r = off % m;
+    if (r < 0) r += m;
+    for (Py_ssize_t j = 0; j < rows;) {
+        Py_ssize_t run = m - r < rows - j ? m - r : rows - j;
+        memcpy(ext + j * d, X + r * d, sizeof(double) * (size_t)(run * d));
+        j += run;
+        r = 0;
+    }
+}
 
 static PyObject *polyphase(PyObject *self, PyObject *args)
 {
-    PyObject *xo, *wo, *so, *oo;
+    PyObject *xo, *wo, *so, *oo, *wrap = Py_None;
     Py_ssize_t d, P;
     int streaming = 1;
-    if (!PyArg_ParseTuple(args, "OnOnOO|p", &xo, &d, &wo, &P, &so, &oo, &streaming)) return NULL;
+    if (!PyArg_ParseTuple(args, "OnOnOO|pO", &xo, &d, &wo, &P, &so, &oo, &streaming, &wrap)) return NULL;
     if (d < 1) {
         PyErr_SetString(PyExc_ValueError, "polyphase: d must be positive");
         return NULL;
@@ -280,6 +295,7 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
         PyBuffer_Release(&xv); PyBuffer_Release(&wv); PyBuffer_Release(&sv); return NULL;
     }
     PyObject *result = NULL;
+    double *ext = NULL, stack_ext[512];
     Operand tab, src;
     if (table_operand(&wv, d, P, &tab) < 0) goto done;
     if (sv.len / 8 % 3 != 0 || xv.len / 8 % d != 0 || ov.len / 8 % d != 0) {
@@ -288,12 +304,35 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
     }
     src.buf = (const double *)xv.buf;
     src.rows = xv.len / 8 / d;
+    if (wrap != Py_None) {
+        Py_ssize_t off = PyLong_AsSsize_t(wrap), rows = 0;
+        if (off == -1 && PyErr_Occurred()) goto done;
+        if (src.rows < 1) {
+            PyErr_SetString(PyExc_ValueError, "polyphase: wrap needs a non-empty X");
+            goto done;
+        }
+        const int64_t *g = (const int64_t *)sv.buf;
+        for (Py_ssize_t s = 0; s < sv.len / 8 / 3; s++, g += 3) {
+            /* a periodic segment starts within one period and writes at most all of out */
+            if (g[0] < 0 || g[0] >= src.rows || g[1] < 0 || g[1] > ov.len / 8 / d) {
+                PyErr_Format(PyExc_IndexError, "polyphase: segment %zd out of bounds", s);
+                goto done;
+            }
+            if (g[1] > 0 && g[0] + g[1] - 1 + tab.T > rows) rows = g[0] + g[1] - 1 + tab.T;
+        }
+        ext = rows * d <= 512 ? stack_ext : PyMem_Malloc(sizeof(double) * (size_t)(rows * d + 1));
+        if (ext == NULL) { PyErr_NoMemory(); goto done; }
+        wrap_rows(src.buf, src.rows, d, off, rows, ext);
+        src.buf = ext;
+        src.rows = rows;  /* segments beyond it (or negative) are refused by run_segments */
+    }
     if (run_segments(&tab, 1, &src, 1, d, (const int64_t *)sv.buf, sv.len / 8 / 3, 3,
                      (double *)ov.buf, ov.len / 8 / d, streaming) == 0) {
         result = Py_None;
         Py_INCREF(result);
     }
 done:
+    if (ext != stack_ext) PyMem_Free(ext);
     PyBuffer_Release(&xv); PyBuffer_Release(&wv); PyBuffer_Release(&sv); PyBuffer_Release(&ov);
     return result;
 }
@@ -410,6 +449,60 @@ SUBDIV_CLONES static Py_ssize_t scan_values(const double *x, Py_ssize_t n, doubl
     return -1;
 }
 
+/* Reading numpy's array header directly.  Acquiring a buffer from each of
+ * 100 000 small arrays costs about 300 ns apiece (numpy rebuilds the format
+ * string and shape info every time); the header fields are numpy's stable
+ * ABI (PyArrayObject_fields: data, nd, dimensions, strides, base, descr,
+ * flags), read here without numpy's headers so that the build needs none.
+ * trust_layout() checks that reading against the buffer protocol on probe
+ * arrays before it is ever used; if it does not match, pack() keeps using
+ * buffers. */
+typedef struct {
+    PyObject_HEAD
+    char *data;
+    int nd;
+    Py_ssize_t *dimensions, *strides;
+    PyObject *base, *descr;
+    int flags;
+} ArrayHead;
+#define ARRAY_C_CONTIGUOUS 0x0001
+static PyTypeObject *array_type = NULL; /* set (and kept alive) only once the layout is verified */
+static PyObject *f64_descr = NULL;
+
+PyDoc_STRVAR(trust_layout_doc,
+"trust_layout(contiguous, strided, descr)\n--\n\n"
+"Let pack() read numpy array headers directly if they read correctly on two\n"
+"probes: a C-contiguous float64 (3, 2) array and a non-contiguous float64\n"
+"(2, 2) view with row stride 32 bytes, of dtype descr.  Returns whether it does.");
+
+static PyObject *trust_layout(PyObject *self, PyObject *args)
+{
+    PyObject *a, *b, *descr;
+    if (!PyArg_ParseTuple(args, "OOO", &a, &b, &descr)) return NULL;
+    if (Py_TYPE(a) != Py_TYPE(b) || Py_TYPE(a)->tp_basicsize < (Py_ssize_t)sizeof(ArrayHead)) Py_RETURN_FALSE;
+    Py_buffer v;
+    if (PyObject_GetBuffer(a, &v, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) return NULL;
+    const ArrayHead *h = (const ArrayHead *)a, *g = (const ArrayHead *)b;
+    int ok = h->data == v.buf && h->nd == 2 && v.ndim == 2 && h->dimensions[0] == 3 && h->dimensions[1] == 2 &&
+             h->strides[0] == 16 && h->strides[1] == 8 && h->descr == descr && (h->flags & ARRAY_C_CONTIGUOUS) &&
+             g->nd == 2 && g->dimensions[0] == 2 && g->dimensions[1] == 2 && g->strides[0] == 32 &&
+             g->descr == descr && !(g->flags & ARRAY_C_CONTIGUOUS);
+    PyBuffer_Release(&v);
+    if (!ok) Py_RETURN_FALSE;
+    if (array_type == NULL) {
+        Py_INCREF(Py_TYPE(a));
+        Py_INCREF(descr);
+        array_type = Py_TYPE(a);
+        f64_descr = descr;
+    }
+    Py_RETURN_TRUE;
+}
+
+typedef struct {
+    const char *data;
+    Py_ssize_t bytes, rows;
+} Piece;
+
 static PyObject *pack(PyObject *self, PyObject *args)
 {
     PyObject *curves, *nso, *alloc;
@@ -417,13 +510,14 @@ static PyObject *pack(PyObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "OnOO", &curves, &d, &nso, &alloc)) return NULL;
     PyObject *seq = PySequence_Fast(curves, "pack: curves must be a sequence");
     if (seq == NULL) return NULL;
-    Py_ssize_t k = PySequence_Fast_GET_SIZE(seq), got = 0, total = 0;
+    Py_ssize_t k = PySequence_Fast_GET_SIZE(seq), got = 0, total = 0, nviews = 0;
     PyObject **items = PySequence_Fast_ITEMS(seq);
     PyObject *result = NULL, *buf = NULL;
     Py_buffer nsv, ov;
     int have_ns = 0, have_o = 0;
     Py_buffer *views = PyMem_Calloc(k + 1, sizeof(Py_buffer));
-    if (views == NULL) { PyErr_NoMemory(); goto done; }
+    Piece *pieces = PyMem_Calloc(k + 1, sizeof(Piece));
+    if (views == NULL || pieces == NULL) { PyErr_NoMemory(); goto done; }
     if (get_buffer(nso, &nsv, 1, 1, "ns") < 0) goto done;
     have_ns = 1;
     if (d < 1 || nsv.len / 8 < k) {
@@ -431,26 +525,42 @@ static PyObject *pack(PyObject *self, PyObject *args)
         goto done;
     }
     int64_t *ns = (int64_t *)nsv.buf;
+    /* The GIL is held throughout: the list keeps the arrays alive. */
     for (; got < k; got++) {
-        Py_buffer *v = &views[got];
-        if (Py_TYPE(items[got]) != Py_TYPE(items[0])) { /* e.g. a masked array among arrays */
+        PyObject *it = items[got];
+        if (Py_TYPE(it) != Py_TYPE(items[0])) { /* e.g. a masked array among arrays */
             result = Py_None;
             goto done;
         }
-        if (PyObject_GetBuffer(items[got], v, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
-            PyErr_Clear(); /* not a contiguous buffer: the caller's slow path says why */
-            result = Py_None;
-            goto done;
+        Piece *pc = &pieces[got];
+        if (Py_TYPE(it) == array_type) {
+            const ArrayHead *h = (const ArrayHead *)it;
+            if (h->descr != f64_descr || !(h->flags & ARRAY_C_CONTIGUOUS) || h->nd != 2 || h->dimensions[1] != d) {
+                result = Py_None;
+                goto done;
+            }
+            pc->data = h->data;
+            pc->rows = h->dimensions[0];
+        } else {
+            Py_buffer *v = &views[nviews];
+            if (PyObject_GetBuffer(it, v, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
+                PyErr_Clear(); /* not a contiguous buffer: the caller's slow path says why */
+                result = Py_None;
+                goto done;
+            }
+            nviews++;
+            const char *f = v->format ? v->format : "B";
+            if (*f == '<' || *f == '=' || *f == '@') f++;
+            if (v->itemsize != 8 || strcmp(f, "d") != 0 || v->ndim != 2 || v->shape[1] != d) {
+                result = Py_None;
+                goto done;
+            }
+            pc->data = v->buf;
+            pc->rows = v->shape[0];
         }
-        const char *f = v->format ? v->format : "B";
-        if (*f == '<' || *f == '=' || *f == '@') f++;
-        if (v->itemsize != 8 || strcmp(f, "d") != 0 || v->ndim != 2 || v->shape[1] != d) {
-            got++;
-            result = Py_None;
-            goto done;
-        }
-        ns[got] = v->shape[0];
-        total += v->shape[0];
+        pc->bytes = pc->rows * d * 8;
+        ns[got] = pc->rows;
+        total += pc->rows;
     }
     buf = PyObject_CallFunction(alloc, "n", total);
     if (buf == NULL) goto done;
@@ -462,23 +572,22 @@ static PyObject *pack(PyObject *self, PyObject *args)
     }
     double maxabs = 0.0;
     Py_ssize_t bad = -1, row = 0;
-    Py_BEGIN_ALLOW_THREADS
     char *o = (char *)ov.buf;
     for (Py_ssize_t i = 0; i < k; i++) {
-        memcpy(o, views[i].buf, (size_t)views[i].len);
+        memcpy(o, pieces[i].data, (size_t)pieces[i].bytes);
         /* scanned while the curve is in L1, not in a second pass */
-        Py_ssize_t b = scan_values((const double *)views[i].buf, views[i].len / 8, &maxabs);
+        Py_ssize_t b = scan_values((const double *)pieces[i].data, pieces[i].rows * d, &maxabs);
         if (b >= 0 && bad < 0) bad = row * d + b;
-        o += views[i].len;
-        row += views[i].shape[0];
+        o += pieces[i].bytes;
+        row += pieces[i].rows;
     }
-    Py_END_ALLOW_THREADS
     result = Py_BuildValue("Odn", buf, maxabs, bad < 0 ? (Py_ssize_t)-1 : bad / d);
 done:
     if (result == Py_None) Py_INCREF(result);
     if (views != NULL)
-        for (Py_ssize_t i = 0; i < got; i++) PyBuffer_Release(&views[i]);
+        for (Py_ssize_t i = 0; i < nviews; i++) PyBuffer_Release(&views[i]);
     PyMem_Free(views);
+    PyMem_Free(pieces);
     if (have_ns) PyBuffer_Release(&nsv);
     if (have_o) PyBuffer_Release(&ov);
     Py_XDECREF(buf);
@@ -541,6 +650,7 @@ static PyMethodDef methods[] = {
     {"program", program, METH_VARARGS, program_doc},
     {"pack", pack, METH_VARARGS, pack_doc},
     {"tile", tile, METH_VARARGS, tile_doc},
+    {"trust_layout", trust_layout, METH_VARARGS, trust_layout_doc},
     {NULL, NULL, 0, NULL},
 };
 

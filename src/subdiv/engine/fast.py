@@ -36,6 +36,8 @@ except ImportError as exc:  # a build without a C compiler; see backend()
     _IMPORT_ERROR = f"{type(exc).__name__}: {exc}"
 else:
     _IMPORT_ERROR = ""
+    # pack() may read array headers directly once they read correctly here (see _kernel.c)
+    _kernel.trust_layout(np.empty((3, 2)), np.empty((4, 2))[::2], np.dtype(np.float64))
 
 __all__ = ["backend", "ClosedPlan", "OpenPlan"]
 
@@ -117,8 +119,8 @@ class ClosedPlan:
         self._one = {}
 
     def run_one(self, X, out, stream: bool = False) -> None:
-        """One curve: the per-call work is a gather, a kernel call per stage and no allocation
-        beyond the (small) wrapped copies of the inputs of each stage.
+        """One curve: a kernel call per stage, which reads its input periodically
+        (no wrapped copy in Python), and no allocation beyond the stage outputs.
 
         ``stream``: allow non-temporal stores (only worth it for a reused, warm ``out``).
         """
@@ -127,7 +129,8 @@ class ClosedPlan:
         if plan is None:
             plan, m, d = [], key[0], key[1]
             for t in self.tables:
-                idx = np.arange(t.off, t.off + m + t.taps - 1) % m
+                # d > 4: coordinates one at a time (_run), from an explicitly wrapped copy
+                idx = np.arange(t.off, t.off + m + t.taps - 1) % m if d > _VECTOR_DIMS else None
                 Wd = t.interleaved(d) if d <= _VECTOR_DIMS else None
                 plan.append((t, Wd, idx, np.array([[0, m, 0]], dtype=np.int64)))
                 m *= t.P
@@ -138,11 +141,10 @@ class ClosedPlan:
         d = key[1]
         for k, (t, Wd, idx, segs) in enumerate(plan):
             dst = out if k == last else np.empty((len(X) * t.P, d))
-            src = np.take(X, idx, axis=0)  # take: faster than X[idx]
             if Wd is None:
-                _run(t, src, segs, dst, stream and k == last)
+                _run(t, np.take(X, idx, axis=0), segs, dst, stream and k == last)
             else:
-                _kernel.polyphase(src, d, Wd, t.P, segs, dst, stream and k == last)
+                _kernel.polyphase(X, d, Wd, t.P, segs, dst, stream and k == last, t.off)
             X = dst
 
     def run(self, X, starts, ns, out, out_starts) -> None:

@@ -162,3 +162,27 @@ def test_polyphase_wrap_refuses_segments_outside_one_period():
             K.polyphase(X, 2, t.interleaved(2), t.P, np.array(bad, np.int64), out, False, 0)
     with pytest.raises(ValueError, match="non-empty"):
         K.polyphase(np.zeros((0, 2)), 2, t.interleaved(2), t.P, np.zeros((0, 3), np.int64), out, False, 0)
+
+
+def test_program_reads_tables_from_one_bank():
+    """program() with a bank of two tables equals polyphase() with each table on its own."""
+    from subdiv.engine.fused import Table
+    from subdiv.engine import steps_for
+    t1, t2 = (Table.of(steps_for(subdiv.scheme(n), 3)) for n in ("chaikin", "tan4"))
+    bank, desc = fast._bind([t1, t2], 2)
+    X = np.random.default_rng(4).normal(size=(30, 2))
+    segs = np.array([[0, 0, 0, 5, 0], [1, 0, 3, 4, 5 * t1.P]], np.int64)
+    got = np.empty((5 * t1.P + 4 * t2.P, 2))
+    K.program((X,), 2, bank, desc, segs, got, False)
+    a, b = np.empty((5 * t1.P, 2)), np.empty((4 * t2.P, 2))
+    K.polyphase(X, 2, t1.interleaved(2), t1.P, np.array([[0, 5, 0]], np.int64), a, False)
+    K.polyphase(X, 2, t2.interleaved(2), t2.P, np.array([[3, 4, 0]], np.int64), b, False)
+    assert np.array_equal(got, np.concatenate([a, b]))
+    for i, bad in ((0, [-1, 1, 32, 8]), (1, [0, 0, 32, 8]), (0, [0, 1, 30, 8]), (1, [0, 1, 32, 17]),
+                   (1, [len(bank) - 31, 1, 32, 8]), (0, [0, 10 ** 6, 32, 8])):
+        d2 = desc.copy()
+        d2[i] = bad
+        with pytest.raises(ValueError, match=f"table {i}: need offset"):
+            K.program((X,), 2, bank, d2, segs, got, False)
+    with pytest.raises(IndexError, match="missing table"):
+        K.program((X,), 2, bank, desc, np.array([[2, 0, 0, 1, 0]], np.int64), got, False)

@@ -101,15 +101,12 @@ static void segment_scalar(const double *X, Py_ssize_t d, const double *W, Py_ss
 #define NACC(D, NB) ((NB) * (D) / 4)
 #define NPAT(D) ((D) == 3 ? 3 : 1)
 #define XSTRIDE(D) ((D) == 3 ? 12 : (D)) /* doubles per input point as the loop reads it */
-static inline v4d pattern(const double *x, int D, int v)
-{
-    switch (D) {
-    case 1: return (v4d){x[0], x[0], x[0], x[0]};
-    case 2: return (v4d){x[0], x[1], x[0], x[1]};
-    case 3: return *(const v4d *)(x + 4 * v);
-    default: return *(const v4d *)x;
-    }
-}
+/* a macro, not an inline function: a v4d return value would change the ABI of the baseline clone */
+#define PATTERN(x, D, v)                                                                \
+    ((D) == 1 ? (v4d){(x)[0], (x)[0], (x)[0], (x)[0]}                                   \
+     : (D) == 2 ? (v4d){(x)[0], (x)[1], (x)[0], (x)[1]}                                 \
+     : (D) == 3 ? *(const v4d *)((x) + 4 * (v))                                         \
+                : *(const v4d *)(x))
 #define VSEG(NAME, D, NB)                                                               \
     SUBDIV_CLONES static void NAME(const double *restrict X, const double *restrict W,  \
                                    Py_ssize_t T, Py_ssize_t P, Py_ssize_t S,            \
@@ -123,7 +120,7 @@ static inline v4d pattern(const double *x, int D, int v)
                 const double *w = W + r0 * (D);                                         \
                 for (Py_ssize_t m = 0; m < T; m++, x += XSTRIDE(D), w += S) {           \
                     v4d pv[NPAT(D)];                                                    \
-                    for (int v = 0; v < NPAT(D); v++) pv[v] = pattern(x, (D), v);       \
+                    for (int v = 0; v < NPAT(D); v++) pv[v] = PATTERN(x, (D), v);       \
                     for (int v = 0; v < NACC(D, NB); v++)                               \
                         acc[v] += *(const v4d *)(w + 4 * v) * pv[v % NPAT(D)];          \
                 }                                                                       \
@@ -338,63 +335,81 @@ done:
 }
 
 PyDoc_STRVAR(program_doc,
-"program(sources, d, tables, phases, segs, out, streaming=True)\n--\n\n"
+"program(sources, d, bank, tables, segs, out, streaming=True)\n--\n\n"
 "Several tables and inputs in one call: segs rows are (table, source, xb,\n"
-"nq, orow) indexing the tuples tables / phases and sources.  Used to write a\n"
-"whole batch (ends, interior, short curves) in output order, so each\n"
-"curve's rows are written once while they are in cache.");
+"nq, orow), indexing the rows of tables and the tuple sources.  All tables\n"
+"live in one float64 buffer, bank; tables is int64 (k, 4), one row\n"
+"(offset, T, S, P) per table: T taps of S interleaved values at bank[offset:],\n"
+"P phases used (S a multiple of 16*d, S/d >= P >= 1).  One buffer instead of\n"
+"one per table: an open curve refined 10 times has ~800 end-block tables,\n"
+"and acquiring a buffer costs ~0.3 us each.  Used to write a whole batch\n"
+"(ends, interior, short curves) in output order, so each curve's rows are\n"
+"written once while they are in cache.");
 
 static PyObject *program(PyObject *self, PyObject *args)
 {
-    PyObject *srcs, *tabs, *phs, *so, *oo;
+    PyObject *srcs, *bo, *to, *so, *oo;
     Py_ssize_t d;
     int streaming = 1;
-    if (!PyArg_ParseTuple(args, "O!nO!O!OO|p", &PyTuple_Type, &srcs, &d, &PyTuple_Type, &tabs,
-                          &PyTuple_Type, &phs, &so, &oo, &streaming)) return NULL;
-    Py_ssize_t nsrc = PyTuple_GET_SIZE(srcs), ntab = PyTuple_GET_SIZE(tabs);
-    if (d < 1 || PyTuple_GET_SIZE(phs) != ntab) {
-        PyErr_SetString(PyExc_ValueError, "program: d must be positive and phases match tables");
+    if (!PyArg_ParseTuple(args, "O!nOOOO|p", &PyTuple_Type, &srcs, &d, &bo, &to, &so, &oo, &streaming))
+        return NULL;
+    Py_ssize_t nsrc = PyTuple_GET_SIZE(srcs);
+    if (d < 1) {
+        PyErr_SetString(PyExc_ValueError, "program: d must be positive");
         return NULL;
     }
     PyObject *result = NULL;
-    Py_ssize_t nb = nsrc + ntab, got = 0;
-    Py_buffer *views = PyMem_Calloc(nb + 2, sizeof(Py_buffer));
-    Operand *ops = PyMem_Calloc(nb, sizeof(Operand));
-    if (views == NULL || ops == NULL) { PyErr_NoMemory(); goto done; }
-    for (Py_ssize_t i = 0; i < nb; i++, got++) {
-        PyObject *o = i < nsrc ? PyTuple_GET_ITEM(srcs, i) : PyTuple_GET_ITEM(tabs, i - nsrc);
-        if (get_buffer(o, &views[i], 0, 0, i < nsrc ? "source" : "table") < 0) goto done;
-        if (i < nsrc) {
-            if (views[i].len / 8 % d != 0) {
-                PyErr_SetString(PyExc_ValueError, "program: sources must have d columns");
-                got++;
-                goto done;
-            }
-            ops[i].buf = (const double *)views[i].buf;
-            ops[i].rows = views[i].len / 8 / d;
-        } else {
-            Py_ssize_t P = PyLong_AsSsize_t(PyTuple_GET_ITEM(phs, i - nsrc));
-            if ((P == -1 && PyErr_Occurred()) || table_operand(&views[i], d, P, &ops[i]) < 0) { got++; goto done; }
-        }
-    }
-    if (get_buffer(so, &views[nb], 0, 1, "segs") < 0) goto done;
-    got++;
-    if (get_buffer(oo, &views[nb + 1], 1, 0, "out") < 0) goto done;
-    got++;
-    if (views[nb].len / 8 % 5 != 0 || views[nb + 1].len / 8 % d != 0) {
-        PyErr_SetString(PyExc_ValueError, "program: segs must be (k, 5) and out must have d columns");
+    Py_ssize_t nb = nsrc + 4, got = 0, ntab = 0;
+    Py_buffer *views = PyMem_Calloc(nb, sizeof(Py_buffer));
+    Operand *ops = NULL;
+    if (views == NULL) { PyErr_NoMemory(); goto done; }
+    /* buffers: sources, then bank, tables, segs, out */
+    for (Py_ssize_t i = 0; i < nsrc; i++, got++)
+        if (get_buffer(PyTuple_GET_ITEM(srcs, i), &views[i], 0, 0, "source") < 0) goto done;
+    PyObject *rest[4] = {bo, to, so, oo};
+    const char *names[4] = {"bank", "tables", "segs", "out"};
+    for (int j = 0; j < 4; j++, got++)
+        if (get_buffer(rest[j], &views[nsrc + j], j == 3, j == 1 || j == 2, names[j]) < 0) goto done;
+    Py_buffer *bank = &views[nsrc], *tv = &views[nsrc + 1], *sv = &views[nsrc + 2], *ov = &views[nsrc + 3];
+    if (tv->len % 32 != 0 || sv->len / 8 % 5 != 0 || ov->len / 8 % d != 0) {
+        PyErr_SetString(PyExc_ValueError, "program: tables must be (k, 4), segs (k, 5) and out must have d columns");
         goto done;
     }
-    if (run_segments(ops + nsrc, ntab, ops, nsrc, d, (const int64_t *)views[nb].buf, views[nb].len / 8 / 5, 5,
-                     (double *)views[nb + 1].buf, views[nb + 1].len / 8 / d, streaming) == 0) {
+    ntab = tv->len / 32;
+    ops = PyMem_Calloc(nsrc + ntab + 1, sizeof(Operand));
+    if (ops == NULL) { PyErr_NoMemory(); goto done; }
+    for (Py_ssize_t i = 0; i < nsrc; i++) {
+        if (views[i].len / 8 % d != 0) {
+            PyErr_SetString(PyExc_ValueError, "program: sources must have d columns");
+            goto done;
+        }
+        ops[i].buf = (const double *)views[i].buf;
+        ops[i].rows = views[i].len / 8 / d;
+    }
+    const int64_t *desc = (const int64_t *)tv->buf;
+    Py_ssize_t banklen = bank->len / 8;
+    for (Py_ssize_t i = 0; i < ntab; i++) {
+        int64_t off = desc[4 * i], T = desc[4 * i + 1], S = desc[4 * i + 2], P = desc[4 * i + 3];
+        if (off < 0 || T < 1 || S < 1 || S % (RB * d) != 0 || P < 1 || S / d < P || T > banklen / S ||
+            off > banklen - T * S) {
+            PyErr_Format(PyExc_ValueError, "program: table %zd: need offset >= 0, T >= 1, S a multiple of "
+                         "16*d with S/d >= P >= 1, inside the bank", i);
+            goto done;
+        }
+        Operand *op = &ops[nsrc + i];
+        op->buf = (const double *)bank->buf + off;
+        op->T = T;
+        op->S = S;
+        op->P = P;
+    }
+    if (run_segments(ops + nsrc, ntab, ops, nsrc, d, (const int64_t *)sv->buf, sv->len / 8 / 5, 5,
+                     (double *)ov->buf, ov->len / 8 / d, streaming) == 0) {
         result = Py_None;
         Py_INCREF(result);
     }
 done:
-    if (views != NULL) {
-        /* buffers 0..got-1 were acquired, in order sources, tables, segs, out */
-        for (Py_ssize_t i = 0; i < got && i < nb + 2; i++) PyBuffer_Release(&views[i]);
-    }
+    if (views != NULL)
+        for (Py_ssize_t i = 0; i < got; i++) PyBuffer_Release(&views[i]);
     PyMem_Free(views);
     PyMem_Free(ops);
     return result;

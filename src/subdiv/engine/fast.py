@@ -382,7 +382,8 @@ class OpenPlan:
             n = len(X)
             rec = self.recipe(np.zeros(1, np.int64), np.array([n], np.int64),
                               np.zeros(1, np.int64), np.array([len(out)], np.int64))
-            one = self._one[key] = (rec, _bind(rec[1], X.shape[1]))
+            d = X.shape[1]
+            one = self._one[key] = (rec, _bind(rec[1], d) if d <= _VECTOR_DIMS else None)
         rec, bound = one
         if len(rec[3]):
             with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by the caller
@@ -395,10 +396,22 @@ class OpenPlan:
 
 
 def _bind(tables, d: int):
-    """The kernel's table arguments for ``d``-dimensional points: ``(tables, phases)``, None if d > 4."""
-    if d > _VECTOR_DIMS:
-        return None
-    return tuple(t.interleaved(d) for t in tables), tuple(max(t.P, 1) for t in tables)
+    """The kernel's table arguments for ``d``-dimensional points: ``(bank, descriptors)``.
+
+    ``bank`` holds every table's interleaved weights back to back, and row ``i``
+    of ``descriptors`` is table ``i``'s ``(offset, taps, row stride, phases)``
+    in it: one buffer for the kernel to acquire per call, however many end
+    blocks a plan has.
+    """
+    Ws = [t.interleaved(d) for t in tables]
+    sizes = np.array([W.size for W in Ws], dtype=np.int64)
+    desc = np.empty((len(Ws), 4), dtype=np.int64)
+    desc[:, 0] = _starts(sizes) if len(Ws) else 0
+    desc[:, 1] = [W.shape[0] for W in Ws]
+    desc[:, 2] = [W.shape[1] for W in Ws]
+    desc[:, 3] = [max(t.P, 1) for t in tables]  # an empty end block is never referenced
+    bank = np.concatenate([W.ravel() for W in Ws]) if Ws else np.zeros(0)
+    return bank, desc
 
 
 def _chunks(M: np.ndarray) -> list:
@@ -426,13 +439,12 @@ def _program(sources, tables, segs, out, stream: bool = False, bound=None) -> No
     if not len(segs):
         return
     d = out.shape[1]
-    phases = tuple(max(t.P, 1) for t in tables)  # an empty end block is never referenced
     if d <= _VECTOR_DIMS:
-        Ws, phases = bound if bound is not None else _bind(tables, d)
-        _kernel.program(tuple(sources), d, Ws, phases, segs, out, stream)
+        bank, desc = bound if bound is not None else _bind(tables, d)
+        _kernel.program(tuple(sources), d, bank, desc, segs, out, stream)
         return
-    Ws = tuple(t.interleaved(1) for t in tables)
+    bank, desc = _bind(tables, 1)
     for c in range(d):
         col = np.ascontiguousarray(out[:, c])
-        _kernel.program(tuple(np.ascontiguousarray(x[:, c]) for x in sources), 1, Ws, phases, segs, col, False)
+        _kernel.program(tuple(np.ascontiguousarray(x[:, c]) for x in sources), 1, bank, desc, segs, col, False)
         out[:, c] = col

@@ -113,3 +113,14 @@ def test_smoothness_report(cli, tmp_path):
     r = cli("surface", "--scheme", "bspline", "--scheme-v", "dlg", "-n", "1", "--smoothness", str(src), "-o", str(out))
     assert r.returncode == 0, r.stderr
     assert r.stderr.startswith("subdiv surface: tensor product C^1 (u: C^2, exact proof") and "v: C^1" in r.stderr
+
+
+def test_grid_integers_up_to_the_float64_limit_are_read(tmp_path):
+    from subdiv import PointsError
+    from subdiv.surface.files import read_grid
+    src = tmp_path / "big.json"
+    src.write_text(json.dumps([[[0, 0, 0], [1, 0, 2 ** 1020]], [[0, 1, 0], [1, 1, 5]]]))
+    assert read_grid(str(src))[0, 1, 2] == float(2 ** 1020)
+    src.write_text(json.dumps([[[0, 0, 0], [1, 0, 2 ** 1024]], [[0, 1, 0], [1, 1, 5]]]))
+    with pytest.raises(PointsError, match="coordinate too large for float64"):
+        read_grid(str(src))

@@ -136,8 +136,8 @@ def test_cylinder_exact_with_pinned_ends():
 
 @pytest.mark.parametrize("call,msg", [
     (lambda: torus(1, 2), "minor radius 2 must be smaller than the major radius 1"),
-    (lambda: torus(-1, 0.5), "major radius must be a positive finite number, got -1"),
-    (lambda: torus(3, float("nan")), "minor radius must be a positive finite number, got nan"),
+    (lambda: torus(-1, 0.5), "major radius must be a finite positive number, got -1"),
+    (lambda: torus(3, float("nan")), "minor radius must be a finite positive number, got nan"),
     (lambda: torus(3, "x"), "minor radius must be a number, got 'x'"),
     (lambda: torus(3, 1, (4, 8)), "sides around the axis must be at least 5"),
     (lambda: torus(3, 1, (8, 3)), "sides around the tube must be at least 5"),

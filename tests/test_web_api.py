@@ -14,6 +14,7 @@ from fractions import Fraction
 
 import pytest
 
+from subdiv import PointsError
 from subdiv import scheme as make_scheme
 from subdiv.web import api, server
 
@@ -95,6 +96,16 @@ def test_float_levels_that_are_integers_are_accepted():
 
 def test_levels_zero_returns_the_control_points():
     assert api.refine({"scheme": "tan", "points": SQUARE, "levels": 0})["points"] == [[float(c) for c in p] for p in SQUARE]
+
+
+def test_integer_coordinates_up_to_the_float64_limit_are_accepted():
+    """2**1020 is a float64 (about 1.1e307); only integers beyond the float64 range are refused."""
+    big = 2 ** 1020
+    P = [[0, 0], [big, 0], [big, big], [0, big]]
+    got = api.refine({"scheme": "chaikin", "points": P, "levels": 1})["points"]
+    assert got == chaikin_closed([[float(x) for x in p] for p in P])
+    with pytest.raises(PointsError, match="too large for float64"):
+        api.refine({"scheme": "chaikin", "points": [[0, 0], [2 ** 1024, 0], [1, 1]], "levels": 1})
 
 
 def test_three_dimensional_points_are_refined():

@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from .errors import ParameterError, PointsError
+from .numbers import positive_float as _positive
 
 __all__ = ["circle_alpha", "level_factor", "radius_factor", "regular_polygon", "circle_polygon",
            "ellipse_polygon", "conic_scheme", "start_phase", "reproduction_errors", "HARMONICS"]
@@ -54,16 +55,6 @@ def _harmonic(harmonic) -> int:
     if harmonic not in HARMONICS or isinstance(harmonic, bool):
         raise ParameterError(f"harmonic must be 1 (alpha = pi/N) or 2 (alpha = pi/(2N)), got {harmonic!r}")
     return int(harmonic)
-
-
-def _positive(value, name) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise ParameterError(f"{name} must be a finite positive number, got {value!r}")
-    return v
 
 
 def _point(value, name) -> np.ndarray:

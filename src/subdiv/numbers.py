@@ -24,7 +24,7 @@ from fractions import Fraction
 
 from .errors import ParameterError
 
-__all__ = ["parse_number", "parse_rational", "is_exact", "as_float"]
+__all__ = ["parse_number", "parse_rational", "is_exact", "as_float", "positive_float"]
 
 _RATIONAL = re.compile(r"^\s*[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?(\s*/\s*[+-]?\d+)?\s*$")
 
@@ -73,6 +73,27 @@ def as_float(x) -> float:
     0.0625
     """
     return float(x)
+
+
+def positive_float(value, name: str) -> float:
+    """``float(value)``, refused unless it is a finite number > 0 (a radius, an angle, a length).
+
+    Examples
+    --------
+    >>> positive_float("2.5", "radius")
+    2.5
+    >>> positive_float(-1, "radius")
+    Traceback (most recent call last):
+    ...
+    subdiv.errors.ParameterError: radius must be a finite positive number, got -1
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ParameterError(f"{name} must be a finite positive number, got {value!r}")
+    return v
 
 
 def parse_rational(text: str) -> Fraction | None:

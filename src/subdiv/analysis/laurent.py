@@ -117,13 +117,6 @@ class Laurent:
         """Multiply by ``z^k``."""
         return Laurent(self.coeffs, self.start + k)
 
-    def upsample(self, m: int) -> "Laurent":
-        """The polynomial ``p(z^m)``."""
-        out = [0] * (m * (len(self.coeffs) - 1) + 1) if self.coeffs else []
-        for k, c in enumerate(self.coeffs):
-            out[m * k] = c
-        return Laurent(out, m * self.start)
-
     def divide_one_plus_z(self, tol: float = 0) -> "Laurent":
         """Exact quotient by ``(1+z)``; :class:`NotDivisible` if the remainder is non-zero.
 
@@ -154,13 +147,6 @@ class Laurent:
                 break
             m += 1
         return m
-
-    def subsequence_sums(self, period: int, absolute: bool = False) -> list:
-        """``[sum_{i = r mod period} c_i]`` for r = 0..period-1 (of ``|c_i|`` if ``absolute``)."""
-        sums = [Fraction(0)] * period
-        for i, c in self.items():
-            sums[i % period] += abs(c) if absolute else c
-        return sums
 
     def derivative(self) -> "Laurent":
         """Formal derivative in ``z``."""

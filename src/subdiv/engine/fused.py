@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .plan import Step
 from .reference import apply_step
 
 FUSE_MAX = 7

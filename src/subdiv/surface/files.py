@@ -8,7 +8,7 @@ import os
 import numpy as np
 
 from ..errors import FormatError, PointsError
-from ..io.formats import MAX_INPUT_BYTES, decode_utf8, read_bytes_capped
+from ..io.formats import FLOAT_MAX_INT, MAX_INPUT_BYTES, decode_utf8, read_bytes_capped
 from ..io.jsontext import loads
 
 
@@ -71,6 +71,10 @@ def read_grid(path: str) -> np.ndarray:
                 raise FormatError(f"{path}: JSON object needs a 'grid' list")
             arr = arr["grid"]
         _check_json_numbers(arr, path)
+        try:  # JSON integers beyond int64 would make numpy build an object array
+            arr = np.array(arr, dtype=np.float64)
+        except (ValueError, TypeError):
+            pass  # ragged: as_grid names the row
     else:
         raise FormatError(f"cannot read grid {path!r}: unknown format (known: json, npy)")
     try:
@@ -88,7 +92,7 @@ def _check_json_numbers(data, path: str) -> None:
             stack.extend(x)
         elif isinstance(x, bool) or not isinstance(x, (int, float)):
             raise FormatError(f"{path}: grid holds a non-numeric value {x!r}")
-        elif isinstance(x, int) and abs(x) > 2 ** 1023:
+        elif isinstance(x, int) and abs(x) > FLOAT_MAX_INT:
             raise PointsError(f"{path}: coordinate too large for float64")
 
 

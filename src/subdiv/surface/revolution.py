@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..numbers import positive_float as _positive
 from ..scheme import Scheme
 from .factors import circle_factors
 
@@ -132,16 +133,6 @@ def factors(sides: int, levels, normalize: bool = True) -> tuple:
 
         return radius_factor(n, levels=levels), 1.0
     return circle_factors(trig_scheme(n, False), n, levels)
-
-
-def _positive(x, what) -> float:
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{what} must be a number, got {x!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise ParameterError(f"{what} must be a positive finite number, got {x!r}")
-    return v
 
 
 def _levels(levels):

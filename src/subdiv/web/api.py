@@ -20,6 +20,7 @@ from collections import OrderedDict
 from fractions import Fraction
 
 from ..errors import LevelsError, ParameterError, PointsError, ResourceLimitError, SubdivError
+from ..io.formats import FLOAT_MAX_INT
 
 __all__ = ["RequestError", "MAX_POINTS", "MAX_DIM", "MAX_LEVELS", "MAX_OUTPUT_POINTS",
            "parse_json", "refine", "analyze", "schemes", "to_jsonable"]
@@ -150,7 +151,7 @@ def _points(req: dict, key: str = "points"):
         for v in p:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise PointsError(f"point {i} has a coordinate that is not a number: {v!r}")
-            if isinstance(v, int) and abs(v) > 2 ** 1000:
+            if isinstance(v, int) and abs(v) > FLOAT_MAX_INT:
                 raise PointsError(f"point {i} has a coordinate too large for float64")
     return np.array(pts, dtype=np.float64)
 

@@ -43,3 +43,50 @@ def scheme_from_args(args):
     if args.name is None:
         raise ParameterError("no scheme given (name a scheme or pass --mask)")
     return scheme(args.name, **params)
+
+
+def add_gis_options(p) -> None:
+    """The smoothing options of ``refine`` and ``batch`` (one definition, one set of defaults)."""
+    g = p.add_argument_group("GIS options (see docs/gis.md)")
+    g.add_argument("--fixed-ends", dest="fixed_ends", action="store_true", default=None,
+                   help="open lines keep their first and last vertex exactly (the default)")
+    g.add_argument("--no-fixed-ends", dest="fixed_ends", action="store_false",
+                   help="open lines follow the scheme's own limit curve, which stops short of the ends")
+    g.add_argument("--corners", default=None, metavar="ANGLE|I,J,...",
+                   help="keep vertices turning by more than ANGLE degrees, or the listed vertex indices "
+                        "(a comma means indices: '0,4' or '3,')")
+    g.add_argument("--preserve-area", action="store_true", help="offset closed curves (rings) to keep their area")
+    g.add_argument("--max-segment", type=float, default=None, metavar="LENGTH",
+                   help="choose the levels per curve: the fewest giving segments no longer than LENGTH")
+    g.add_argument("--vertices", type=int, default=None, metavar="N",
+                   help="choose the levels per curve: the fewest giving at least N vertices")
+    return g
+
+
+def gis_settings(args) -> dict:
+    """Keyword arguments of :func:`subdiv.gis.smooth_coords` from :func:`add_gis_options`' options.
+
+    Also checks that the levels are given one way or another.
+    """
+    if args.levels is None and args.max_segment is None and args.vertices is None:
+        raise ParameterError("give --levels N, --max-segment LENGTH or --vertices N")
+    return {"fixed_ends": True if args.fixed_ends is None else args.fixed_ends,
+            "corners": parse_corners(args.corners), "preserve_area": args.preserve_area,
+            "max_segment": args.max_segment, "vertices": args.vertices}
+
+
+def parse_corners(text):
+    """``"30"`` -> 30.0 (an angle); ``"0,4"`` or ``"3,"`` -> [0, 4] / [3] (vertex indices)."""
+    if text is None:
+        return None
+    text = text.strip()
+    if "," not in text:
+        try:
+            return float(text)
+        except ValueError:
+            raise ParameterError(f"--corners expects an angle in degrees or a list of vertex indices, "
+                                 f"got {text!r}") from None
+    try:
+        return [int(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise ParameterError(f"--corners: vertex indices must be integers, got {text!r}") from None

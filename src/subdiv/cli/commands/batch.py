@@ -5,7 +5,7 @@ failed (each reported with its index on stderr); 1 nothing was written.
 """
 
 from ...errors import ParameterError
-from ..options import add_scheme_options, parse_params
+from ..options import add_gis_options, add_scheme_options, gis_settings, parse_params
 
 EXIT_SOME_FAILED = 3
 
@@ -21,14 +21,7 @@ def register(sub):
     p.add_argument("--chunk-size", type=int, default=256, help="features per task (default 256)")
     p.add_argument("--max-in-flight", type=int, default=8, help="tasks on the cluster at once (default 8)")
     p.add_argument("--keep-failed", action="store_true", help="copy failed features unchanged")
-    p.add_argument("--no-fixed-ends", dest="fixed_ends", action="store_false", default=True,
-                   help="open lines follow the scheme's own curve instead of keeping their ends")
-    p.add_argument("--corners", default=None, metavar="ANGLE|I,J,...", help="keep corners (as for refine)")
-    p.add_argument("--preserve-area", action="store_true", help="offset rings to keep their area")
-    p.add_argument("--max-segment", type=float, default=None, metavar="LENGTH",
-                   help="choose levels from a target segment length")
-    p.add_argument("--vertices", type=int, default=None, metavar="N",
-                   help="choose levels giving at least N vertices per line or ring")
+    add_gis_options(p)
     p.add_argument("--timeout", type=float, default=600, help="seconds to wait for one chunk (default 600)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -39,21 +32,17 @@ def run(args):
 
     from ...batch import smooth_batch
     from ...progress import Progress
-    from .refine import parse_corners
 
     if args.mask is not None:
         raise ParameterError("batch takes a registered scheme (--scheme NAME), not --mask")
     if args.name is None:
         raise ParameterError("no scheme given (--scheme NAME)")
-    if args.levels is None and args.max_segment is None and args.vertices is None:
-        raise ParameterError("give --levels N, --max-segment LENGTH or --vertices N")
+    settings = gis_settings(args)
     with Progress(1, "batch", enabled=False if args.quiet else None) as bar:
         report = smooth_batch(args.input, args.output, args.name, args.levels if args.levels is not None else 0,
                               scheduler=args.scheduler, chunk_size=args.chunk_size,
                               max_in_flight=args.max_in_flight, keep_failed=args.keep_failed, progress=bar,
-                              timeout=args.timeout, params=parse_params(args.param), fixed_ends=args.fixed_ends,
-                              corners=parse_corners(args.corners), preserve_area=args.preserve_area,
-                              max_segment=args.max_segment, vertices=args.vertices)
+                              timeout=args.timeout, params=parse_params(args.param), **settings)
     for index, message in report.failed:
         print(f"subdiv: feature {index}: {message}", file=sys.stderr)
     if report.failed:

@@ -7,7 +7,7 @@ identical coordinates.
 """
 
 from ...errors import ParameterError, SubdivError
-from ..options import add_scheme_options, scheme_from_args
+from ..options import add_gis_options, add_scheme_options, gis_settings, parse_corners, scheme_from_args
 
 
 def register(sub):
@@ -22,41 +22,12 @@ def register(sub):
     p.add_argument("--boundary", default=None, help="open-curve ends: reflect (default) or trim")
     p.add_argument("--format", default=None, help="input format if not given by the extension")
     p.add_argument("--output-format", default=None, help="output format if not given by the extension")
-    g = p.add_argument_group("GIS options (see docs/gis.md)")
-    g.add_argument("--fixed-ends", dest="fixed_ends", action="store_true", default=None,
-                   help="open lines keep their first and last vertex exactly (the default)")
-    g.add_argument("--no-fixed-ends", dest="fixed_ends", action="store_false",
-                   help="open lines follow the scheme's own limit curve, which stops short of the ends")
-    g.add_argument("--corners", default=None, metavar="ANGLE|I,J,...",
-                   help="keep vertices turning by more than ANGLE degrees, or the listed vertex indices "
-                        "(a comma means indices: '0,4' or '3,')")
-    g.add_argument("--preserve-area", action="store_true", help="offset closed curves to keep their area")
-    g.add_argument("--max-segment", type=float, default=None, metavar="LENGTH",
-                   help="choose the levels per curve: the fewest giving segments no longer than LENGTH")
-    g.add_argument("--vertices", type=int, default=None, metavar="N",
-                   help="choose the levels per curve: the fewest giving at least N vertices")
+    g = add_gis_options(p)
     g.add_argument("--coverage", action="store_true",
                    help="GeoJSON polygons form a coverage: smooth shared boundaries once (needs shapely)")
     p.add_argument("--svg-control", action="store_true", help="SVG output: also draw the control polygons")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar or area report")
     p.set_defaults(func=run)
-
-
-def parse_corners(text):
-    """``"30"`` -> 30.0 (an angle); ``"0,4"`` or ``"3,"`` -> [0, 4] / [3] (vertex indices)."""
-    if text is None:
-        return None
-    text = text.strip()
-    if "," not in text:
-        try:
-            return float(text)
-        except ValueError:
-            raise ParameterError(f"--corners expects an angle in degrees or a list of vertex indices, "
-                                 f"got {text!r}") from None
-    try:
-        return [int(t) for t in text.split(",") if t.strip()]
-    except ValueError:
-        raise ParameterError(f"--corners: vertex indices must be integers, got {text!r}") from None
 
 
 def _gis_requested(args) -> bool:
@@ -68,8 +39,7 @@ def run(args):
     from ...io import read_document, write_document
     from ...io.geojson import GeoJSONSource
 
-    if args.levels is None and args.max_segment is None and args.vertices is None:
-        raise ParameterError("give --levels N, --max-segment LENGTH or --vertices N")
+    settings = gis_settings(args)
     s = scheme_from_args(args)
     doc = read_document(args.input, args.format)
     geo = isinstance(doc.source, GeoJSONSource)
@@ -87,7 +57,7 @@ def run(args):
     if args.coverage:
         refined = _coverage(args, s, doc)
     else:
-        refined = _smooth_curves(args, s, doc)
+        refined = _smooth_curves(args, s, doc, settings)
     if geo:
         _check_polygons(doc, refined)
     if not args.quiet and not args.preserve_area:
@@ -101,20 +71,17 @@ def _where(doc, k):
     return w[k] if w else f"curve {k}"
 
 
-def _smooth_curves(args, s, doc):
+def _smooth_curves(args, s, doc, settings):
     from ...gis.curves import smooth_coords
     from ...progress import Progress
 
-    corners = parse_corners(args.corners)
-    fixed = True if args.fixed_ends is None else args.fixed_ends
     refined = []
     with Progress(len(doc.curves), "refine", enabled=False if args.quiet else None) as bar:
         doc.closed = [(not args.open) if c is None else c for c in doc.closed]
         for k, (pts, closed) in enumerate(zip(doc.curves, doc.closed)):
             try:
                 refined.append(smooth_coords(pts, s, args.levels if args.levels is not None else 0, closed=closed,
-                                             fixed_ends=fixed, corners=corners, preserve_area=args.preserve_area,
-                                             max_segment=args.max_segment, vertices=args.vertices))
+                                             **settings))
             except SubdivError as exc:
                 raise type(exc)(f"{_where(doc, k)}: {exc}") from exc
             bar.advance()

@@ -94,6 +94,17 @@ def test_divergent_parameters_are_refused():
     assert growth[0] < growth[1] < growth[2] and growth[2] > 10
 
 
+def test_huge_float_parameter_is_refused_for_its_eigenvalue_not_for_rounding():
+    """w = 1e20 as a float: -w + 1/2 + w + ... rounds to 0, which says nothing about the sum rules."""
+    with pytest.raises(ParameterError, match=r"w=1e\+20 diverges: the local subdivision matrix has an "
+                                             r"eigenvalue of modulus 2e\+20 > 1"):
+        subdiv.scheme("dlg", w=1e20)
+    from subdiv.analysis.divergence import divergence_witness
+    from subdiv.mask import Mask
+    # a float mask whose sums really are wrong is still caught by the sum rules
+    assert "sum rules fail" in divergence_witness(Mask.from_rules([0.75, 0.5], 0, [0.5, 0.5], 0))
+
+
 def test_convergent_parameters_are_never_refused():
     from subdiv.analysis.regions import region_1d, region_2d
 

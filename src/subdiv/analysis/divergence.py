@@ -13,7 +13,11 @@ cases (an eigenvalue of modulus exactly 1) are let through.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
+
+from ..numbers import is_exact
 
 __all__ = ["divergence_witness"]
 
@@ -32,7 +36,12 @@ def divergence_witness(mask):
     the local subdivision matrix has an eigenvalue of modulus 2 > 1
     """
     even, odd = mask.rule_sums()
-    if abs(float(even) - 1) > MARGIN or abs(float(odd) - 1) > MARGIN:
+    tol = MARGIN
+    if not all(is_exact(c) for c in mask.coeffs):
+        # float coefficients: a sum of huge terms (DLG with w = 1e20) cancels to
+        # rounding noise, which is no evidence about the sum rules themselves
+        tol = max(MARGIN, 8 * sys.float_info.epsilon * sum(abs(float(c)) for c in mask.coeffs))
+    if abs(float(even) - 1) > tol or abs(float(odd) - 1) > tol:
         return f"the sum rules fail (even sum {even}, odd sum {odd})"
     s, e = mask.start, mask.end
     if e - s < 1:

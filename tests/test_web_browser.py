@@ -378,3 +378,24 @@ def test_trigonometric_scheme_from_a_link_draws_an_exact_ellipse(page, url):
     page.uncheck("#param-normalize")
     page.wait_for_function("() => location.hash.includes('p.normalize=false')")
     settle(page)
+
+
+def test_comb_is_scaled_by_a_high_percentile_and_clips_spikes(page):
+    """20 points on the x axis, curvature 1 everywhere but 100 at one corner (hand-made data).
+
+    The 90th percentile of |k| is 1, so a tooth of k = 1 is 60 px long (times the comb slider, 1)
+    and points along -normal = (0, -1) for k > 0; the k = 100 tooth is cut at 3 units = 180 px.
+    Scaled by the maximum instead, every ordinary tooth would have been 0.6 px.
+    """
+    segs = page.evaluate("""() => {
+        const pts = Array.from({length: 20}, (_, i) => [10 * i, 50]);
+        const k = pts.map((_, i) => i === 0 || i === 19 ? null : (i === 7 ? 100 : 1));
+        window.subdivPlayground.state.combScale = 1;
+        return window.subdivPlayground.combSegments(pts, k);
+    }""")
+    assert len(segs) == 18
+    ordinary = [s for s in segs if s["from"][0] != 70]
+    assert all(abs(s["to"][1] - (50 - 60)) < 1e-9 and s["to"][0] == s["from"][0] and not s["clipped"]
+               for s in ordinary)
+    corner = next(s for s in segs if s["from"][0] == 70)
+    assert corner["clipped"] and abs(corner["to"][1] - (50 - 180)) < 1e-9

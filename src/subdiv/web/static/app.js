@@ -85,13 +85,18 @@ function pathOf(pts, closed) {
   if (closed && pts.length > 2) ctx.closePath();
 }
 
+const COMB_QUANTILE = 0.9, COMB_CLIP = 3;
+
 function combSegments(pts, curv) {
-  // Teeth point away from the centre of curvature; lengths scaled to the largest |k|.
+  // Teeth point away from the centre of curvature. The length unit is the 90th
+  // percentile of |k|, not its maximum, so that one sharp corner does not flatten
+  // the comb everywhere else; teeth longer than COMB_CLIP units are cut there and
+  // flagged (clipped: true) so the drawing can mark them.
   const n = pts.length, segs = [];
-  let kmax = 0;
-  for (const k of curv) if (k !== null && Math.abs(k) > kmax) kmax = Math.abs(k);
-  if (!kmax) return segs;
-  const len = 60 * state.combScale / kmax;
+  const mags = curv.filter(k => k !== null).map(Math.abs).sort((a, b) => a - b);
+  if (!mags.length || !mags[mags.length - 1]) return segs;
+  const kref = mags[Math.min(mags.length - 1, Math.floor(COMB_QUANTILE * mags.length))] || mags[mags.length - 1];
+  const unit = 60 * state.combScale;
   for (let i = 0; i < n; i++) {
     const k = curv[i];
     if (k === null) continue;
@@ -100,7 +105,9 @@ function combSegments(pts, curv) {
     const t = Math.hypot(tx, ty);
     if (!t) continue;
     const nx = -ty / t, ny = tx / t;    // left normal: towards the centre where k > 0
-    segs.push([pts[i], [pts[i][0] - len * k * nx, pts[i][1] - len * k * ny]]);
+    const r = k / kref, clipped = Math.abs(r) > COMB_CLIP;
+    const len = unit * (clipped ? Math.sign(r) * COMB_CLIP : r);
+    segs.push({from: pts[i], to: [pts[i][0] - len * nx, pts[i][1] - len * ny], clipped});
   }
   return segs;
 }
@@ -125,12 +132,18 @@ function draw() {
   ctx.setLineDash([]);
   if (main && state.comb && main.curvature) {
     const segs = combSegments(main.points, main.curvature);
-    ctx.strokeStyle = "rgba(31,95,191,0.35)"; ctx.lineWidth = 1;
-    ctx.beginPath();
-    for (const [p, q] of segs) { const a = toCanvas(p), b = toCanvas(q); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); }
-    ctx.stroke();
+    for (const clipped of [false, true]) {
+      ctx.strokeStyle = clipped ? "rgba(200,60,40,0.6)" : "rgba(31,95,191,0.35)"; ctx.lineWidth = 1;
+      ctx.beginPath();
+      for (const s of segs) {
+        if (s.clipped !== clipped) continue;
+        const a = toCanvas(s.from), b = toCanvas(s.to);
+        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
+      }
+      ctx.stroke();
+    }
     ctx.strokeStyle = "rgba(31,95,191,0.8)";
-    pathOf(segs.map(s => s[1]), state.closed); ctx.stroke();
+    pathOf(segs.map(s => s.to), state.closed); ctx.stroke();
   }
   if (main && main.points.length) {
     ctx.strokeStyle = "#1f5fbf"; ctx.lineWidth = 2.5;
@@ -607,5 +620,5 @@ async function init() {
 }
 
 // For tests and the console: the page's state, read-only by convention.
-window.subdivPlayground = {state, curves: () => curves, svgText, colorOf};
+window.subdivPlayground = {state, curves: () => curves, svgText, colorOf, combSegments};
 init();

@@ -75,6 +75,24 @@ def test_refine_api_works_or_says_why(req):
     assert resp["count"] == len(resp["points"])
 
 
+@FUZZ
+@given(requests(), st.one_of(st.none(), st.integers(-3, 80), st.booleans(), st.floats(allow_nan=False)))
+def test_revolve_api_works_or_says_why(req, sides):
+    req.pop("curvature", None)
+    req.pop("boundary", None)
+    if isinstance(req.get("levels"), int) and not isinstance(req["levels"], bool):
+        req["levels"] = min(req["levels"], 5)   # keep each example fast
+    if sides is not None:
+        req["sides"] = sides
+    try:
+        resp = api.revolve(req)
+    except SubdivError as exc:
+        assert str(exc).strip() and "\n" not in str(exc)
+        return
+    strict_json(resp)
+    assert len(resp["grid"]) == resp["shape"][0] and resp["shape"][0] * resp["shape"][1] <= api.MAX_SURFACE_VERTICES
+
+
 @settings(FUZZ, max_examples=300 if LONG else 25)
 @given(st.sampled_from([s for s in SCHEMES if s != "custom"]),
        st.dictionaries(st.sampled_from(["w", "u", "v", "degree", "alpha", "normalize"]),

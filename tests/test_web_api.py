@@ -14,7 +14,7 @@ from fractions import Fraction
 
 import pytest
 
-from subdiv import PointsError
+from subdiv import ParameterError, PointsError, ResourceLimitError
 from subdiv import scheme as make_scheme
 from subdiv.web import api, server
 
@@ -466,3 +466,51 @@ def test_boolean_parameters_are_passed_as_json_booleans():
     assert r["params"]["normalize"] == "False"
     with pytest.raises(api.ParameterError, match=r"parameter 'normalize' must be true or false, got 'maybe'"):
         api.refine({"scheme": "siddiqi-younis", "params": {"normalize": "maybe"}, "points": SQUARE, "levels": 1})
+
+
+# ------------------------------------------------------------------ surface of revolution
+def test_revolve_a_vertical_segment_gives_a_cylinder(live):
+    """Profile x = 120 for every point: refinement keeps x = 120 (it reproduces constants), so every
+    grid point is at distance 120 from the axis, and the heights are the refined profile's."""
+    import numpy as np
+
+    code, _, r = request(live, "POST", "/api/revolve", {"scheme": "dlg", "points": [[120, 0], [120, 40], [120, 100]],
+                                                        "levels": 3, "closed": False, "sides": 6})
+    assert code == 200 and r["shape"] == [6 * 8, 2 * 2 ** 3 + 1] and r["closed_v"] is False
+    G = np.array(r["grid"])
+    assert np.abs(np.hypot(G[..., 0], G[..., 1]) - 120).max() < 1e-9
+    # DLG interpolates: the control heights reappear every 2^3 profile points
+    assert np.abs(G[:, ::8, 2] - np.array([0, 40, 100])).max() < 1e-9
+    assert r["circle_error"] < 1e-9
+
+
+def test_revolve_a_slanted_segment_gives_a_cone_and_an_obj():
+    import numpy as np
+
+    # rho + z / 2 = 200 on the profile, so on the cone
+    r = api.revolve({"scheme": "tan", "points": [[200, 0], [150, 100], [100, 200], [50, 300]], "levels": 2,
+                     "closed": False, "sides": 7, "obj": True})
+    G = np.array(r["grid"])
+    assert np.abs(np.hypot(G[..., 0], G[..., 1]) + G[..., 2] / 2 - 200).max() < 1e-9
+    lines = r["obj"].splitlines()
+    assert sum(line.startswith("v ") for line in lines) == G.shape[0] * G.shape[1]
+    assert sum(line.startswith("f ") for line in lines) == G.shape[0] * (G.shape[1] - 1)  # closed around
+
+
+@pytest.mark.parametrize("body, exc, message", [
+    ({"scheme": "tan", "points": [[1, 1], [2, 2], [3, 1]], "levels": 1, "sides": 4}, ParameterError,
+     "sides must be an integer from 5 to 64, got 4"),
+    ({"scheme": "tan", "points": [[1, 1], [2, 2], [3, 1]], "levels": 1, "sides": True}, ParameterError,
+     "sides must be an integer"),
+    ({"scheme": "tan", "points": [[1, 1], [-2, 2], [3, 1]], "levels": 1}, PointsError,
+     "profile point 1 has x = -2 < 0; x is the distance from the axis"),
+    ({"scheme": "tan", "points": [[1, 1, 0], [2, 2, 0], [3, 1, 0]], "levels": 1}, PointsError,
+     "a profile needs 2-D points"),
+    ({"scheme": "tan", "points": [[i, i] for i in range(100)], "levels": 6, "sides": 64}, ResourceLimitError,
+     "the surface would have 4,096 x 6,400 = 26,214,400 vertices, over the playground's cap of 60,000"),
+    ({"scheme": "tan", "points": [[1, 1], [2, 2], [3, 1]], "levels": 1, "colour": "red"}, api.RequestError,
+     "unknown field 'colour' in revolve request"),
+])
+def test_revolve_errors(body, exc, message):
+    with pytest.raises(exc, match=re.escape(message)):
+        api.revolve(body)

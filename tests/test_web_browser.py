@@ -399,3 +399,42 @@ def test_comb_is_scaled_by_a_high_percentile_and_clips_spikes(page):
                for s in ordinary)
     corner = next(s for s in segs if s["from"][0] == 70)
     assert corner["clipped"] and abs(corner["to"][1] - (50 - 180)) < 1e-9
+
+
+def test_surface_of_revolution_panel(page, tmp_path):
+    """Six default points, closed, 5 levels; the surface uses min(5, 4) = 4 levels (vertex cap 60 000:
+    16 * 2^4 rings x 6 * 2^4 profile points = 24 576 fits).  Rings of a surface of revolution are
+    circles around the z axis: every vertex of profile index j has the same distance from the axis."""
+    import numpy as np
+
+    settle(page)
+    page.click("#surface-panel summary")
+    wait_data(page, "rings", 16 * 2 ** 4, "#surface")
+    s = page.evaluate("() => { const r = window.subdivPlayground.surface();"
+                      " return {shape: r.shape, err: r.circle_error, levels: r.levels}; }")
+    assert s["shape"] == [256, 96] and s["levels"] == 4 and s["err"] < 1e-9
+    assert "exact circle" in page.locator("#surface-status").inner_text()
+    page.wait_for_function("() => location.hash.includes('surface=16')")
+    from PIL import Image
+    img = np.asarray(Image.open(io.BytesIO(page.locator("#surface").screenshot())).convert("RGB"), dtype=int)
+    assert count_near(img.reshape(-1, 3), CURVE_BLUE, 60) > 2000          # the wireframe is drawn
+    shot(page, tmp_path, "surface")
+    set_range(page, "#sides", 8)
+    wait_data(page, "rings", 8 * 2 ** 4, "#surface")
+    draws = int(page.locator("#surface").get_attribute("data-draws"))
+    box = page.locator("#surface").bounding_box()
+    page.mouse.move(box["x"] + 300, box["y"] + 200)
+    page.mouse.down()
+    page.mouse.move(box["x"] + 360, box["y"] + 230, steps=4)
+    page.mouse.up()
+    assert int(page.locator("#surface").get_attribute("data-draws")) > draws   # dragging turns the view
+    with page.expect_download() as info:
+        page.click("#export-obj")
+    path = tmp_path / info.value.suggested_filename
+    info.value.save_as(str(path))
+    V = np.array([[float(t) for t in line.split()[1:]] for line in path.read_text().splitlines()
+                  if line.startswith("v ")])
+    assert V.shape == (128 * 96, 3)
+    rho = np.hypot(V[:, 0], V[:, 1]).reshape(128, 96)   # vertex i * m + j is grid[i, j]
+    z = V[:, 2].reshape(128, 96)
+    assert np.ptp(rho, axis=0).max() < 1e-9 * rho.max() and np.ptp(z, axis=0).max() < 1e-9 * np.abs(z).max()

@@ -22,13 +22,15 @@ from fractions import Fraction
 from ..errors import LevelsError, ParameterError, PointsError, ResourceLimitError, SubdivError
 from ..io.formats import FLOAT_MAX_INT
 
-__all__ = ["RequestError", "MAX_POINTS", "MAX_DIM", "MAX_LEVELS", "MAX_OUTPUT_POINTS",
-           "parse_json", "refine", "analyze", "schemes", "to_jsonable"]
+__all__ = ["RequestError", "MAX_POINTS", "MAX_DIM", "MAX_LEVELS", "MAX_OUTPUT_POINTS", "MAX_SURFACE_VERTICES",
+           "parse_json", "refine", "revolve", "analyze", "schemes", "to_jsonable"]
 
 MAX_POINTS = 2000
 MAX_DIM = 3
 MAX_LEVELS = 12
 MAX_OUTPUT_POINTS = 200_000
+MAX_SURFACE_VERTICES = 60_000
+MAX_SIDES = 64
 _MAX_PARAM_TEXT = 200
 
 
@@ -234,6 +236,85 @@ def refine(req) -> dict:
         from .curvature import menger_curvature
 
         resp["curvature"] = menger_curvature(out, closed)
+    return resp
+
+
+def revolve(req) -> dict:
+    """``POST /api/revolve``: the surface of revolution of the refined curve, exactly.
+
+    The control points are a profile ``(rho, z)``: ``x`` is the distance from
+    the axis, ``y`` the height.  :func:`subdiv.surface.revolution.revolve` designs a
+    control grid of ``sides`` points around the axis (Siddiqi-Younis with
+    ``alpha = pi/sides``, which reproduces circles); refining it ``levels``
+    times in both directions gives rings that are exact circles around the
+    refined profile.
+
+    Parameters
+    ----------
+    req : dict
+        ``{"scheme", "params", "points", "levels", "closed", "sides", "obj"}``;
+        ``scheme``, ``points`` and ``levels`` are required, ``sides``
+        defaults to 16 (5 to 64), ``obj: true`` adds the mesh as OBJ text.
+
+    Returns
+    -------
+    dict
+        ``{"grid": [[[x, y, z], ...], ...], "shape": [rings, profile points],
+        "closed_v": bool, "circle_error": float, ...}``.  ``circle_error`` is
+        the largest distance between a grid point and the circle its ring
+        should lie on, the ring's profile point being taken from refining the
+        profile on its own with the curve engine (a second computation).
+
+    Examples
+    --------
+    A vertical segment revolves into a cylinder of radius 100:
+
+    >>> r = revolve({"scheme": "dlg", "points": [[100, 0], [100, 50], [100, 100]], "levels": 2,
+    ...              "closed": False, "sides": 8})
+    >>> r["shape"], r["circle_error"] < 1e-9
+    ([32, 9], True)
+    """
+    import numpy as np
+
+    from ..engine import output_count
+
+    _object(req, ("scheme", "params", "points", "levels", "closed", "sides", "obj"),
+            ("scheme", "points", "levels"), "revolve")
+    s = _scheme(req)
+    P = _points(req)
+    levels = _levels(req)
+    closed = _flag(req, "closed", True)
+    want_obj = _flag(req, "obj", False)
+    sides = req.get("sides", 16)
+    if isinstance(sides, bool) or not isinstance(sides, int) or not 5 <= sides <= MAX_SIDES:
+        raise ParameterError(f"sides must be an integer from 5 to {MAX_SIDES}, got {sides!r}")
+    if P.shape[1] != 2:
+        raise PointsError(f"a profile needs 2-D points (distance from the axis, height), got {P.shape[1]} "
+                          "coordinates")
+    if (P[:, 0] < 0).any():
+        i = int(np.flatnonzero(P[:, 0] < 0)[0])
+        raise PointsError(f"profile point {i} has x = {P[i, 0]:g} < 0; x is the distance from the axis")
+    rings = sides << levels
+    count = output_count(len(P), s, levels, closed=closed)
+    if rings * count > MAX_SURFACE_VERTICES:
+        raise ResourceLimitError(f"the surface would have {rings:,} x {count:,} = {rings * count:,} vertices, "
+                                 f"over the playground's cap of {MAX_SURFACE_VERTICES:,}; use fewer levels, "
+                                 "sides or points")
+    from ..surface import revolution
+
+    G = revolution.revolve(P, sides, levels, s, closed_v=closed).refine()
+    Q = s.refine(P, levels, closed=closed)
+    err = max(float(np.abs(np.hypot(G[..., 0], G[..., 1]) - Q[None, :, 0]).max()),
+              float(np.abs(G[..., 2] - Q[None, :, 1]).max()))
+    resp = {"grid": G.tolist(), "shape": [int(G.shape[0]), int(G.shape[1])], "closed_u": True,
+            "closed_v": closed, "sides": sides, "levels": levels, "circle_error": err,
+            "scheme": s.name, "params": _param_text(s.params)}
+    if want_obj:
+        from ..surface.mesh import grid_mesh
+        from ..surface.obj import encode_obj
+
+        resp["obj"] = encode_obj(grid_mesh(G, closed_u=True, closed_v=closed),
+                                 f"surface of revolution, scheme {s.name}, {levels} levels, {sides} sides")
     return resp
 
 

@@ -40,7 +40,7 @@ _STATIC = {
     "/app.js": ("app.js", "text/javascript; charset=utf-8"),
     "/style.css": ("style.css", "text/css; charset=utf-8"),
 }
-_POST = {"/api/refine": api.refine, "/api/analyze": api.analyze}
+_POST = {"/api/refine": api.refine, "/api/revolve": api.revolve, "/api/analyze": api.analyze}
 _GET_API = {"/api/schemes": api.schemes}
 _LOOPBACK_NAMES = {"127.0.0.1", "localhost", "::1", "[::1]"}
 
@@ -67,7 +67,8 @@ def _status_of(exc: SubdivError) -> HTTPStatus:
 
 
 class Handler(BaseHTTPRequestHandler):
-    """Routes ``GET`` (static files, ``/api/schemes``) and ``POST`` (``/api/refine``, ``/api/analyze``)."""
+    """Routes ``GET`` (static files, ``/api/schemes``) and ``POST`` (``/api/refine``, ``/api/revolve``,
+    ``/api/analyze``)."""
 
     server_version = "subdiv-playground"
     protocol_version = "HTTP/1.1"

@@ -10,6 +10,7 @@ const DEFAULT_POINTS = [[170, 150], [400, 90], [630, 160], [680, 400], [420, 500
 const state = {
   scheme: "tan", params: {}, levels: 5, closed: true, polygon: true, comb: false, combScale: 1,
   overlays: [], points: DEFAULT_POINTS.map(p => p.slice()),
+  surface: false, sides: 16,
 };
 let registry = [];                  // /api/schemes entries
 let curves = {};                    // scheme name -> {points, curvature, error}
@@ -416,11 +417,13 @@ function syncControls() {
   $("levels").value = state.levels; $("levels-value").textContent = state.levels;
   $("closed").checked = state.closed; $("show-polygon").checked = state.polygon;
   $("show-comb").checked = state.comb; $("comb-scale").value = state.combScale;
+  $("surface-panel").open = state.surface;
+  $("sides").value = state.sides; $("sides-value").textContent = state.sides;
 }
 
 function changed({analysis = true, refine = true} = {}) {
   writeHash();
-  if (refine) requestRefine(); else draw();
+  if (refine) { requestRefine(); requestSurface(); } else draw();
   if (analysis) requestAnalysis();
 }
 
@@ -435,6 +438,7 @@ function writeHash() {
   q.set("comb", state.comb ? 1 : 0);
   if (state.combScale !== 1) q.set("combscale", state.combScale);
   if (state.overlays.length) q.set("overlay", state.overlays.join(","));
+  if (state.surface) q.set("surface", state.sides);
   q.set("pts", state.points.map(p => p.map(c => +c.toFixed(2)).join(",")).join(";"));
   const url = location.pathname + "#" + q.toString();
   history.replaceState(null, "", url);
@@ -455,10 +459,128 @@ function readHash() {
   const cs = Number(q.get("combscale"));
   if (q.has("combscale") && cs > 0) state.combScale = cs;
   if (q.has("overlay")) state.overlays = q.get("overlay").split(",").filter(Boolean);
+  const sides = parseInt(q.get("surface"), 10);
+  state.surface = Number.isInteger(sides) && sides >= 5 && sides <= 32;
+  if (state.surface) state.sides = sides;
   if (q.has("pts")) {
     const pts = q.get("pts") === "" ? [] : q.get("pts").split(";").map(s => s.split(",").map(Number));
     if (pts.every(p => p.length === 2 && p.every(Number.isFinite))) state.points = pts;
   }
+}
+
+// ---------------------------------------------------------------- surface of revolution
+const SURFACE_MAX_VERTICES = 60000, SURFACE_MAX_LEVELS = 4, DRAWN_LINES = 48;
+const surfaceCanvas = $("surface"), sctx = surfaceCanvas.getContext("2d");
+let surface = null, surfaceSeq = 0, surfaceBusy = false, surfacePending = false, surfaceDraws = 0;
+const view = {yaw: 0.6, pitch: 0.45};
+
+function surfaceLevels() {
+  // The curve's levels, but no more than the vertex cap allows (each level doubles both directions).
+  let L = Math.min(state.levels, SURFACE_MAX_LEVELS);
+  while (L > 0 && (state.sides << L) * (state.points.length << L) > SURFACE_MAX_VERTICES) L--;
+  return L;
+}
+
+function requestSurface() {
+  if (!state.surface || !$("surface-panel").open) return;
+  if (surfaceBusy) { surfacePending = true; return; }
+  surfaceBusy = true;
+  refineSurface().finally(() => {
+    surfaceBusy = false;
+    if (surfacePending) { surfacePending = false; requestSurface(); }
+  });
+}
+
+async function revolveRequest(extra = {}) {
+  return api("/api/revolve", Object.assign({scheme: state.scheme, params: paramsFor(state.scheme),
+    points: state.points, levels: surfaceLevels(), closed: state.closed, sides: state.sides}, extra));
+}
+
+async function refineSurface() {
+  const seq = ++surfaceSeq, el = $("surface-status");
+  try {
+    const r = await revolveRequest();
+    if (seq !== surfaceSeq) return;
+    surface = r;
+    el.textContent = `${r.shape[0]} rings x ${r.shape[1]} profile points (${r.levels} levels, ${r.sides} sides); ` +
+      `largest distance from a ring to its exact circle: ${r.circle_error.toExponential(1)}`;
+    el.classList.remove("error");
+  } catch (e) {
+    if (seq !== surfaceSeq) return;
+    surface = null;
+    el.textContent = e.message; el.classList.add("error");
+  }
+  drawSurface();
+}
+
+function projector(G) {
+  // Orthographic view of the grid, turned by view.yaw about the axis and tilted by view.pitch.
+  let rmax = 1, zmin = Infinity, zmax = -Infinity;
+  for (const ring of G) for (const p of ring) {
+    rmax = Math.max(rmax, Math.hypot(p[0], p[1])); zmin = Math.min(zmin, p[2]); zmax = Math.max(zmax, p[2]);
+  }
+  const cw = surfaceCanvas.width, ch = surfaceCanvas.height, zmid = (zmin + zmax) / 2;
+  const cy = Math.cos(view.yaw), sy = Math.sin(view.yaw), cp = Math.cos(view.pitch), sp = Math.sin(view.pitch);
+  const extentY = (zmax - zmin) * cp + 2 * rmax * Math.abs(sp);
+  const scale = 0.9 * Math.min(cw / (2 * rmax), ch / Math.max(extentY, 1));
+  return p => {
+    const x = cy * p[0] - sy * p[1], depth = sy * p[0] + cy * p[1];
+    const y = cp * (p[2] - zmid) + sp * depth;
+    return [cw / 2 + scale * x, ch / 2 - scale * y, depth * cp - (p[2] - zmid) * sp];
+  };
+}
+
+function drawSurface() {
+  const cw = surfaceCanvas.width, ch = surfaceCanvas.height;
+  sctx.fillStyle = "#fff"; sctx.fillRect(0, 0, cw, ch);
+  surfaceCanvas.dataset.rings = surface ? surface.shape[0] : 0;
+  surfaceCanvas.dataset.draws = ++surfaceDraws;
+  if (!surface) return;
+  const G = surface.grid, nu = G.length, nv = G[0].length, proj = projector(G);
+  const P = G.map(ring => ring.map(proj));
+  const du = Math.max(1, Math.round(nu / DRAWN_LINES)), dv = Math.max(1, Math.round(nv / DRAWN_LINES));
+  const segs = [];
+  for (let i = 0; i < nu; i += du)                       // meridians: the refined profile, turned
+    for (let j = 0; j + 1 < nv + (surface.closed_v ? 1 : 0); j++) segs.push([P[i][j], P[i][(j + 1) % nv]]);
+  for (let j = 0; j < nv; j += dv)                       // rings: the exact circles
+    for (let i = 0; i < nu; i++) segs.push([P[i][j], P[(i + 1) % nu][j]]);
+  // back half first and lighter, so the front reads as in front
+  for (const front of [false, true]) {
+    sctx.strokeStyle = front ? "rgba(31,95,191,0.85)" : "rgba(31,95,191,0.18)";
+    sctx.lineWidth = front ? 1 : 0.8;
+    sctx.beginPath();
+    for (const [a, b] of segs) {
+      if ((a[2] + b[2] < 0) !== front) continue;
+      sctx.moveTo(a[0], a[1]); sctx.lineTo(b[0], b[1]);
+    }
+    sctx.stroke();
+  }
+}
+
+function exportOBJ() {
+  revolveRequest({obj: true}).then(r => download(`subdiv-${state.scheme}-revolution.obj`,
+    new Blob([r.obj], {type: "text/plain"}))).catch(e => { $("surface-status").textContent = e.message; });
+}
+
+function wireSurface() {
+  const panel = $("surface-panel");
+  panel.open = state.surface;
+  panel.addEventListener("toggle", () => { state.surface = panel.open; writeHash(); requestSurface(); });
+  $("sides").value = state.sides; $("sides-value").textContent = state.sides;
+  $("sides").addEventListener("input", () => {
+    state.sides = Number($("sides").value); $("sides-value").textContent = state.sides; writeHash(); requestSurface();
+  });
+  $("export-obj").addEventListener("click", exportOBJ);
+  let last = null;
+  surfaceCanvas.addEventListener("pointerdown", ev => { last = [ev.clientX, ev.clientY]; surfaceCanvas.setPointerCapture(ev.pointerId); });
+  surfaceCanvas.addEventListener("pointermove", ev => {
+    if (!last) return;
+    view.yaw += (ev.clientX - last[0]) * 0.01;
+    view.pitch = Math.max(-1.5, Math.min(1.5, view.pitch + (ev.clientY - last[1]) * 0.01));
+    last = [ev.clientX, ev.clientY];
+    drawSurface();
+  });
+  surfaceCanvas.addEventListener("pointerup", () => { last = null; });
 }
 
 // ---------------------------------------------------------------- export
@@ -614,11 +736,11 @@ async function init() {
   readHash();
   if (!specOf(state.scheme)) { setStatus(`unknown scheme ${state.scheme} in the link; showing tan`, true); state.scheme = "tan"; state.params = {}; }
   state.overlays = state.overlays.filter(specOf);
-  buildSchemePicker(); buildParams(); syncControls(); wire();
+  buildSchemePicker(); buildParams(); syncControls(); wire(); wireSurface();
   changed();
   document.body.dataset.ready = "1";
 }
 
 // For tests and the console: the page's state, read-only by convention.
-window.subdivPlayground = {state, curves: () => curves, svgText, colorOf, combSegments};
+window.subdivPlayground = {state, curves: () => curves, svgText, colorOf, combSegments, surface: () => surface};
 init();

@@ -105,6 +105,42 @@ def test_huge_float_parameter_is_refused_for_its_eigenvalue_not_for_rounding():
     assert "sum rules fail" in divergence_witness(Mask.from_rules([0.75, 0.5], 0, [0.5, 0.5], 0))
 
 
+def test_boundary_tension_half_is_refused_and_really_does_not_converge():
+    """|w| = 1/2 passes the eigenvalue test (modulus exactly 1) but its differences never contract."""
+    from subdiv.catalog.dlg import dlg_mask
+
+    for w in (F(1, 2), F(-1, 2)):
+        with pytest.raises(ParameterError, match=r"the differences never contract: .* has the eigenvalue 1 "
+                                                 r"\(exactly\)"):
+            subdiv.scheme("dlg", w=w)
+    for w in (F(49, 100), F(-9, 20)):
+        subdiv.scheme("dlg", w=w)  # no proof of divergence there: accepted
+
+    def spread(w, levels):  # largest gap between consecutive refined points of an impulse
+        p = np.zeros(40)
+        p[20] = 1.0
+        s = Scheme.stationary_from("dlg-raw", {"w": w}, dlg_mask(w))
+        return np.abs(np.diff(s.refine(p, levels=levels))).max()
+
+    assert min(spread(F(1, 2), k) for k in (4, 8, 12)) > 0.99       # no contraction at all
+    assert spread(F(9, 20), 12) < 0.5 * spread(F(9, 20), 2)          # contracts
+
+
+def test_exact_determinant_against_sympy():
+    import random
+
+    import sympy
+
+    from subdiv.analysis.divergence import _det
+    rng = random.Random(3)
+    for n in (1, 2, 3, 5):
+        for _ in range(5):
+            A = [[F(rng.randint(-5, 5), rng.randint(1, 4)) for _ in range(n)] for _ in range(n)]
+            want = sympy.Matrix(A).det()
+            assert _det(A) == F(int(sympy.numer(want)), int(sympy.denom(want)))
+    assert _det([[F(1), F(2)], [F(2), F(4)]]) == 0
+
+
 def test_convergent_parameters_are_never_refused():
     from subdiv.analysis.regions import region_1d, region_2d
 

@@ -170,7 +170,7 @@ def _analyze_exact(mask: Mask, max_L: int) -> dict:
         why = divergence_witness(mask)
         if why is not None:
             d["converges"] = False
-            notes.append(f"the scheme does not converge: {why} (a necessary condition fails)")
+            notes.append(f"the scheme does not converge: {why} (a proof of divergence)")
         else:
             notes.append("the sufficient test did not prove convergence; this is not a proof of divergence")
     return d

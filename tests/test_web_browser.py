@@ -62,6 +62,7 @@ def browser():
 def page(browser, url):
     ctx = browser.new_context(viewport={"width": 1400, "height": 900}, accept_downloads=True)
     pg = ctx.new_page()
+    pg.set_default_timeout(60000)  # a loaded 2-core CI machine can take seconds per exact analysis
     errors = []
     pg.on("pageerror", lambda e: errors.append(str(e)))
     pg.goto(url)
@@ -74,7 +75,7 @@ def page(browser, url):
 # ------------------------------------------------------------------ helpers
 def wait_data(pg, attr, value, selector="#canvas"):
     pg.wait_for_function("([s, a, v]) => document.querySelector(s).dataset[a] === v", arg=[selector, attr, str(value)],
-                         timeout=15000)
+                         timeout=60000)
 
 
 def state(pg):
@@ -100,7 +101,7 @@ def settle(pg):
     """Wait until the page has no refinement in flight and the drawn curve matches the state."""
     pg.wait_for_function("() => { const s = window.subdivPlayground.state, c = window.subdivPlayground.curves()[s.scheme];"
                          " return c !== undefined && document.querySelector('#canvas').dataset.curveCount"
-                         " === String(c.points.length); }", timeout=15000)
+                         " === String(c.points.length); }", timeout=60000)
 
 
 def set_range(pg, selector, value):
@@ -413,9 +414,12 @@ def test_surface_of_revolution_panel(page, tmp_path):
     s = page.evaluate("() => { const r = window.subdivPlayground.surface();"
                       " return {shape: r.shape, err: r.circle_error, levels: r.levels}; }")
     assert s["shape"] == [256, 96] and s["levels"] == 4 and s["err"] < 1e-9
+    from PIL import Image
     assert "exact circle" in page.locator("#surface-status").inner_text()
     page.wait_for_function("() => location.hash.includes('surface=16')")
-    from PIL import Image
+    main_img = np.asarray(Image.open(io.BytesIO(page.locator("#canvas").screenshot())).convert("RGB"), dtype=int)
+    strip = main_img[:, :6].reshape(-1, 3)        # the axis is drawn along the left edge (x = 0)
+    assert count_near(strip, (200, 60, 40), 60) > 50
     img = np.asarray(Image.open(io.BytesIO(page.locator("#surface").screenshot())).convert("RGB"), dtype=int)
     assert count_near(img.reshape(-1, 3), CURVE_BLUE, 60) > 2000          # the wireframe is drawn
     shot(page, tmp_path, "surface")

@@ -146,6 +146,12 @@ function draw() {
     ctx.strokeStyle = "rgba(31,95,191,0.8)";
     pathOf(segs.map(s => s.to), state.closed); ctx.stroke();
   }
+  if (state.surface) {   // the axis of the surface of revolution: the left edge, x = 0
+    ctx.strokeStyle = "rgb(200,60,40)"; ctx.lineWidth = 2; ctx.setLineDash([8, 6]);
+    ctx.beginPath(); ctx.moveTo(2, 0); ctx.lineTo(2, H); ctx.stroke(); ctx.setLineDash([]);
+    ctx.fillStyle = "rgba(200,60,40,0.9)"; ctx.font = "12px system-ui, sans-serif";
+    ctx.fillText("axis of revolution", 8, 16);
+  }
   if (main && main.points.length) {
     ctx.strokeStyle = "#1f5fbf"; ctx.lineWidth = 2.5;
     pathOf(main.points, state.closed); ctx.stroke();
@@ -565,7 +571,7 @@ function exportOBJ() {
 function wireSurface() {
   const panel = $("surface-panel");
   panel.open = state.surface;
-  panel.addEventListener("toggle", () => { state.surface = panel.open; writeHash(); requestSurface(); });
+  panel.addEventListener("toggle", () => { state.surface = panel.open; writeHash(); draw(); requestSurface(); });
   $("sides").value = state.sides; $("sides-value").textContent = state.sides;
   $("sides").addEventListener("input", () => {
     state.sides = Number($("sides").value); $("sides-value").textContent = state.sides; writeHash(); requestSurface();

@@ -22,7 +22,7 @@ Two witnesses, each a proof that the scheme has no continuous limit:
 
 Float eigenvalues are compared with a margin of ``1e-9``, so a parameter is
 refused only when divergence is certain.  Neither test proves convergence;
-:mod:`.smoothness` does that (a sufficient condition).  Between the two a
+:mod:`subdiv.analysis.smoothness` does that (a sufficient condition).  Between the two a
 parameter may be neither refused nor proved convergent.
 """
 

@@ -126,6 +126,17 @@ def test_boundary_tension_half_is_refused_and_really_does_not_converge():
     assert spread(F(9, 20), 12) < 0.5 * spread(F(9, 20), 2)          # contracts
 
 
+def test_divergence_verdict_does_not_depend_on_float_or_fraction_asked_first():
+    """A float mask equals (and hashes like) its Fraction twin; both must get the same verdict."""
+    from subdiv.analysis import divergence
+    from subdiv.catalog.dlg import dlg_mask
+
+    for order in ((0.5, F(1, 2)), (F(1, 2), 0.5)):
+        divergence._witness.cache_clear()
+        verdicts = [divergence.divergence_witness(dlg_mask(w)) for w in order]
+        assert all(v is not None and "never contract" in v for v in verdicts), verdicts
+
+
 def test_exact_determinant_against_sympy():
     import random
 

@@ -186,3 +186,47 @@ def test_program_reads_tables_from_one_bank():
             K.program((X,), 2, bank, d2, segs, got, False)
     with pytest.raises(IndexError, match="missing table"):
         K.program((X,), 2, bank, desc, np.array([[2, 0, 0, 1, 0]], np.int64), got, False)
+
+
+def test_kernel_bounds_checks_cannot_overflow():
+    """Hostile plans (indices near 2**63, absurd d) raise; they must never wrap around and write
+    out of bounds (found by review: each of these crashed the process before)."""
+    z = np.zeros(1, np.int64)
+    with pytest.raises(IndexError, match="writes outside segs"):
+        K.tile(np.zeros((4, 5), np.int64), z, z, np.array([2 ** 63 - 2], np.int64), np.zeros((8, 5), np.int64))
+    with pytest.raises(IndexError, match="out of bounds"):
+        K.program((np.zeros((4, 1)),), 1, np.zeros(16), np.array([[0, 1, 16, 4]], np.int64),
+                  np.array([[0, 0, 2 ** 62, 2 ** 62, 0]], np.int64), np.zeros((4, 1)))
+    with pytest.raises(IndexError, match="out of bounds"):
+        K.program((np.zeros((4, 1)),), 1, np.zeros(16), np.array([[0, 1, 16, 4]], np.int64),
+                  np.array([[0, 0, 1, 1, 2 ** 62]], np.int64), np.zeros((4, 1)))
+    for call in (lambda: K.program((np.zeros(0),), 2 ** 60, np.zeros(16), np.array([[0, 1, 16, 1]], np.int64),
+                                   np.zeros((0, 5), np.int64), np.zeros(0)),
+                 lambda: K.polyphase(np.zeros(0), 2 ** 60, np.zeros((1, 16)), 1, np.zeros((0, 3), np.int64),
+                                     np.zeros(0)),
+                 lambda: K.pack([np.zeros((1, 2))], 2 ** 60, np.zeros(1, np.int64), lambda r: np.empty(0))):
+        with pytest.raises(ValueError, match="2\\*\\*20"):
+            call()
+
+
+def test_pack_survives_an_alloc_that_empties_the_list():
+    """pack holds its own references: a callback dropping the caller's arrays cannot free them."""
+    curves = [np.arange(6.0).reshape(3, 2) + k for k in range(50)]
+    want = np.concatenate(curves)
+
+    def alloc(rows):
+        curves.clear()
+        import gc
+        gc.collect()
+        return np.empty((rows, 2))
+
+    X, maxabs, bad = K.pack(curves, 2, np.zeros(50, np.int64), alloc)
+    assert np.array_equal(X, want) and maxabs == want.max() and bad == -1
+
+
+def test_pack_accepts_unaligned_sources():
+    raw = np.zeros(8 * 6 + 1, np.uint8)
+    a = np.frombuffer(raw.data, dtype=np.float64, count=6, offset=1).reshape(3, 2)
+    assert a.flags.c_contiguous and not a.flags.aligned
+    (X, maxabs, bad), _ = _pack([a, np.ones((2, 2))], 2)
+    assert np.array_equal(X, np.concatenate([a, np.ones((2, 2))])) and maxabs == 1.0

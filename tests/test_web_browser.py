@@ -442,3 +442,18 @@ def test_surface_of_revolution_panel(page, tmp_path):
     rho = np.hypot(V[:, 0], V[:, 1]).reshape(128, 96)   # vertex i * m + j is grid[i, j]
     z = V[:, 2].reshape(128, 96)
     assert np.ptp(rho, axis=0).max() < 1e-9 * rho.max() and np.ptp(z, axis=0).max() < 1e-9 * np.abs(z).max()
+
+
+def test_comb_ignores_rounding_noise_on_straight_runs(page):
+    """95 points of a straight run (|k| ~ 1e-13, rounding) and 5 of curvature 1: the unit is 1, so the
+    noise teeth stay under a pixel and the real ones are 60 px (hand-made data, as above)."""
+    segs = page.evaluate("""() => {
+        const pts = Array.from({length: 100}, (_, i) => [10 * i, 50]);
+        const k = pts.map((_, i) => i === 0 || i === 99 ? null : (i % 20 === 10 ? 1 : 1e-13 * (i % 3 - 1)));
+        window.subdivPlayground.state.combScale = 1;
+        return window.subdivPlayground.combSegments(pts, k);
+    }""")
+    real = [s for s in segs if s["from"][0] % 200 == 100]
+    noise = [s for s in segs if s["from"][0] % 200 != 100]
+    assert len(real) == 5 and all(abs(s["to"][1] - (50 - 60)) < 1e-9 for s in real)
+    assert max(abs(s["to"][1] - 50) for s in noise) < 1e-6

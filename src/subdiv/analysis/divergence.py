@@ -17,8 +17,9 @@ Two witnesses, each a proof that the scheme has no continuous limit:
   product with ``rho(Pi) >= 1`` therefore proves that the differences never
   contract.  This catches the boundary of the convergence range, where the
   first test sees nothing: DLG with ``w = 1/2`` has a length-1 product with the
-  eigenvalue ``-1``.  At radius exactly 1 the eigenvalue must be proved
-  exact: ``det(Pi - I) = 0`` or ``det(Pi + I) = 0`` in Fractions.
+  eigenvalue ``1``.  At radius exactly 1 the eigenvalue must be proved
+  exact: ``det(Pi - I) = 0`` or ``det(Pi + I) = 0`` in Fractions (float
+  coefficients are converted exactly, as the binary rationals they are).
 
 Float eigenvalues are compared with a margin of ``1e-9``, so a parameter is
 refused only when divergence is certain.  Neither test proves convergence;
@@ -43,7 +44,6 @@ MARGIN = 1e-9
 PRODUCT_LENGTH = 6  # products of up to 6 difference matrices: 126 of them, a few ms
 
 
-@lru_cache(maxsize=256)
 def divergence_witness(mask):
     """``None``, or a message naming the eigenvalue that proves the scheme diverges.
 
@@ -58,8 +58,14 @@ def divergence_witness(mask):
     >>> print(divergence_witness(dlg_mask(Fraction(1, 2))))
     the differences never contract: the difference scheme's local matrix T_0 has the eigenvalue 1 (exactly)
     """
+    # The cache key says whether the coefficients are exact: a float mask compares
+    # (and hashes) equal to its Fraction twin, but its sum-rule tolerance differs.
+    return _witness(mask, all(is_exact(c) for c in mask.coeffs))
+
+
+@lru_cache(maxsize=256)
+def _witness(mask, exact: bool):
     even, odd = mask.rule_sums()
-    exact = all(is_exact(c) for c in mask.coeffs)
     tol = MARGIN
     if not exact:
         # float coefficients: a sum of huge terms (DLG with w = 1e20) cancels to
@@ -86,7 +92,10 @@ def divergence_witness(mask):
     b = _divide_one_plus_z(coeffs, exact)
     if b is None or len(b) < 2:
         return None
-    return _non_contracting_product(_local_matrices(b, s), exact)
+    # For the exact test at radius 1, b from the coefficients' exact values (floats are
+    # binary rationals); a float mask whose rounding breaks the factor (1 + z) gets none.
+    b_exact = b if exact else _divide_one_plus_z([Fraction(c) for c in coeffs], True)
+    return _non_contracting_product(_local_matrices(b, s), b_exact and _local_matrices(b_exact, s))
 
 
 def _local_matrices(c: list, s: int) -> tuple:
@@ -109,8 +118,11 @@ def _divide_one_plus_z(c: list, exact: bool):
     return q
 
 
-def _non_contracting_product(local: tuple, exact: bool):
-    """A message if some product of at most PRODUCT_LENGTH of ``local`` has spectral radius >= 1."""
+def _non_contracting_product(local: tuple, local_exact):
+    """A message if some product of at most PRODUCT_LENGTH of ``local`` has spectral radius >= 1.
+
+    ``local_exact`` (exact rationals, or None) proves a radius of exactly 1.
+    """
     fl = [np.array(T, dtype=float) for T in local]
     for k in range(1, PRODUCT_LENGTH + 1):
         for word in itertools.product((0, 1), repeat=k):
@@ -127,8 +139,8 @@ def _non_contracting_product(local: tuple, exact: bool):
                 what = "local matrix" if k == 1 else f"product of {k} local matrices"
                 return (f"the differences never contract: the difference scheme's {what} {name} has "
                         f"spectral radius {r ** (1 / k):.6g}^{k} > 1")
-            if exact and r > 1 - MARGIN:
-                lam = _exact_unit_eigenvalue(local, word)
+            if local_exact is not None and r > 1 - MARGIN:
+                lam = _exact_unit_eigenvalue(local_exact, word)
                 if lam is not None:
                     what = "local matrix" if k == 1 else f"product of {k} local matrices"
                     return (f"the differences never contract: the difference scheme's {what} {name} has "

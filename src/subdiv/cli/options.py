@@ -45,8 +45,8 @@ def scheme_from_args(args):
     return scheme(args.name, **params)
 
 
-def add_gis_options(p) -> None:
-    """The smoothing options of ``refine`` and ``batch`` (one definition, one set of defaults)."""
+def add_gis_options(p):
+    """Add the smoothing options of ``refine`` and ``batch`` (one definition, one set of defaults); returns the group."""
     g = p.add_argument_group("GIS options (see docs/gis.md)")
     g.add_argument("--fixed-ends", dest="fixed_ends", action="store_true", default=None,
                    help="open lines keep their first and last vertex exactly (the default)")

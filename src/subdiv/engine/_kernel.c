@@ -22,6 +22,8 @@
 #include <string.h>
 
 #define RB 16 /* phase padding of a table row: the widest vector block */
+/* Points have at most this many coordinates: keeps RB * d and row sizes far from overflow. */
+#define MAX_D (1 << 20)
 /* Outputs larger than this bypass the cache.  Measured on the development
  * machine (4 MB L2, large shared L3), warm output: no gain at 16 MB, 2x at
  * 160 MB.  Into fresh pages non-temporal stores are slower (the page fault
@@ -215,8 +217,10 @@ static int run_segments(const Operand *tab, Py_ssize_t ntab, const Operand *src,
             PyErr_Format(PyExc_IndexError, "polyphase: segment %zd names a missing table or source", s);
             return -1;
         }
+        /* written so that no sum or product can overflow: every term is bounded first */
+        const Py_ssize_t T = tab[ti].T, P = tab[ti].P, srows = src[si].rows;
         if (nq < 0 || xb < 0 || orow < 0 ||
-            (nq > 0 && (xb + nq - 1 + tab[ti].T > src[si].rows || orow + nq * tab[ti].P > rows_o))) {
+            (nq > 0 && (nq > rows_o / P || xb > srows || nq - 1 + T > srows - xb || orow > rows_o - nq * P))) {
             PyErr_Format(PyExc_IndexError, "polyphase: segment %zd out of bounds", s);
             return -1;
         }
@@ -280,8 +284,8 @@ static PyObject *polyphase(PyObject *self, PyObject *args)
     Py_ssize_t d, P;
     int streaming = 1;
     if (!PyArg_ParseTuple(args, "OnOnOO|pO", &xo, &d, &wo, &P, &so, &oo, &streaming, &wrap)) return NULL;
-    if (d < 1) {
-        PyErr_SetString(PyExc_ValueError, "polyphase: d must be positive");
+    if (d < 1 || d > MAX_D) {
+        PyErr_SetString(PyExc_ValueError, "polyphase: d must be between 1 and 2**20");
         return NULL;
     }
     Py_buffer xv, wv, sv, ov;
@@ -354,8 +358,8 @@ static PyObject *program(PyObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "O!nOOOO|p", &PyTuple_Type, &srcs, &d, &bo, &to, &so, &oo, &streaming))
         return NULL;
     Py_ssize_t nsrc = PyTuple_GET_SIZE(srcs);
-    if (d < 1) {
-        PyErr_SetString(PyExc_ValueError, "program: d must be positive");
+    if (d < 1 || d > MAX_D) {
+        PyErr_SetString(PyExc_ValueError, "program: d must be between 1 and 2**20");
         return NULL;
     }
     PyObject *result = NULL;
@@ -421,8 +425,8 @@ PyDoc_STRVAR(pack_doc,
 "C-contiguous float64 array of shape (n_k, d), all of one type, writes n_k into the int64\n"
 "buffer ns, calls alloc(sum n_k) once for a writable float64 buffer of that\n"
 "many rows, copies the curves into it in order and returns\n"
-"(buffer, max |x|, first non-finite row or -1).  Returns None, having\n"
-"written nothing, if some item is not such an array: the caller then\n"
+"(buffer, max |x|, first non-finite row or -1).  Returns None (ns may be\n"
+"partly written, nothing else is) if some item is not such an array: the caller then\n"
 "validates the curves one by one and reports the offending one.");
 
 /* The largest |x| of the packed values (for the overflow bound of
@@ -523,10 +527,16 @@ static PyObject *pack(PyObject *self, PyObject *args)
     PyObject *curves, *nso, *alloc;
     Py_ssize_t d;
     if (!PyArg_ParseTuple(args, "OnOO", &curves, &d, &nso, &alloc)) return NULL;
-    PyObject *seq = PySequence_Fast(curves, "pack: curves must be a sequence");
+    /* A tuple copy holds a reference to every curve: alloc() runs Python code,
+     * which could otherwise empty the caller's list under the raw pointers. */
+    if (!PyList_Check(curves) && !PyTuple_Check(curves)) {
+        PyErr_SetString(PyExc_TypeError, "pack: curves must be a sequence (list or tuple)");
+        return NULL;
+    }
+    PyObject *seq = PySequence_Tuple(curves);
     if (seq == NULL) return NULL;
-    Py_ssize_t k = PySequence_Fast_GET_SIZE(seq), got = 0, total = 0, nviews = 0;
-    PyObject **items = PySequence_Fast_ITEMS(seq);
+    Py_ssize_t k = PyTuple_GET_SIZE(seq), got = 0, total = 0, nviews = 0;
+    PyObject **items = &PyTuple_GET_ITEM(seq, 0);
     PyObject *result = NULL, *buf = NULL;
     Py_buffer nsv, ov;
     int have_ns = 0, have_o = 0;
@@ -535,8 +545,8 @@ static PyObject *pack(PyObject *self, PyObject *args)
     if (views == NULL || pieces == NULL) { PyErr_NoMemory(); goto done; }
     if (get_buffer(nso, &nsv, 1, 1, "ns") < 0) goto done;
     have_ns = 1;
-    if (d < 1 || nsv.len / 8 < k) {
-        PyErr_SetString(PyExc_ValueError, "pack: d must be positive and ns must hold one count per curve");
+    if (d < 1 || d > MAX_D || nsv.len / 8 < k) {
+        PyErr_SetString(PyExc_ValueError, "pack: d must be between 1 and 2**20 and ns must hold one count per curve");
         goto done;
     }
     int64_t *ns = (int64_t *)nsv.buf;
@@ -590,8 +600,9 @@ static PyObject *pack(PyObject *self, PyObject *args)
     char *o = (char *)ov.buf;
     for (Py_ssize_t i = 0; i < k; i++) {
         memcpy(o, pieces[i].data, (size_t)pieces[i].bytes);
-        /* scanned while the curve is in L1, not in a second pass */
-        Py_ssize_t b = scan_values((const double *)pieces[i].data, pieces[i].rows * d, &maxabs);
+        /* scanned while the curve is in L1, not in a second pass; the copy, not the
+         * source, because a source may be unaligned (np.frombuffer with an offset) */
+        Py_ssize_t b = scan_values((const double *)o, pieces[i].rows * d, &maxabs);
         if (b >= 0 && bad < 0) bad = row * d + b;
         o += pieces[i].bytes;
         row += pieces[i].rows;
@@ -638,7 +649,7 @@ static PyObject *tile(PyObject *self, PyObject *args)
     const int64_t *T = v[0].buf, *xb = v[1].buf, *orow = v[2].buf, *at = v[3].buf;
     int64_t *sg = v[4].buf;
     for (Py_ssize_t i = 0; i < k; i++)
-        if (at[i] < 0 || at[i] + S > rows) {
+        if (at[i] < 0 || S > rows || at[i] > rows - S) {
             PyErr_Format(PyExc_IndexError, "tile: curve %zd writes outside segs", i);
             goto done;
         }

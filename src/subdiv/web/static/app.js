@@ -93,10 +93,16 @@ function combSegments(pts, curv) {
   // percentile of |k|, not its maximum, so that one sharp corner does not flatten
   // the comb everywhere else; teeth longer than COMB_CLIP units are cut there and
   // flagged (clipped: true) so the drawing can mark them.
+  // Straight runs give |k| of rounding size (1e-12): they are left out of the
+  // percentile, and the unit is at least 1/1000 of the largest |k|, so that noise
+  // never grows into teeth.
   const n = pts.length, segs = [];
-  const mags = curv.filter(k => k !== null).map(Math.abs).sort((a, b) => a - b);
-  if (!mags.length || !mags[mags.length - 1]) return segs;
-  const kref = mags[Math.min(mags.length - 1, Math.floor(COMB_QUANTILE * mags.length))] || mags[mags.length - 1];
+  const all = curv.filter(k => k !== null).map(Math.abs);
+  const kmax = all.reduce((a, b) => Math.max(a, b), 0);
+  if (!kmax) return segs;
+  const mags = all.filter(k => k > 1e-9 * kmax).sort((a, b) => a - b);
+  const kq = mags[Math.min(mags.length - 1, Math.floor(COMB_QUANTILE * mags.length))];
+  const kref = Math.max(kq, 1e-3 * kmax);
   const unit = 60 * state.combScale;
   for (let i = 0; i < n; i++) {
     const k = curv[i];

@@ -177,6 +177,12 @@ def _flag(req: dict, key: str, default: bool) -> bool:
     return v
 
 
+def _curve_request(req, extra: tuple, what: str) -> tuple:
+    """``(scheme, points, levels, closed)`` of a request about one curve; ``extra``: its other fields."""
+    _object(req, ("scheme", "params", "points", "levels", "closed") + extra, ("scheme", "points", "levels"), what)
+    return _scheme(req), _points(req), _levels(req), _flag(req, "closed", True)
+
+
 def _param_text(params) -> dict:
     return {k: str(v) for k, v in params.items()}
 
@@ -214,12 +220,7 @@ def refine(req) -> dict:
     """
     from ..engine import output_count
 
-    _object(req, ("scheme", "params", "points", "levels", "closed", "boundary", "curvature"),
-            ("scheme", "points", "levels"), "refine")
-    s = _scheme(req)
-    P = _points(req)
-    levels = _levels(req)
-    closed = _flag(req, "closed", True)
+    s, P, levels, closed = _curve_request(req, ("boundary", "curvature"), "refine")
     want_curvature = _flag(req, "curvature", False)
     boundary = req.get("boundary")
     if boundary is not None and not isinstance(boundary, str):
@@ -278,12 +279,7 @@ def revolve(req) -> dict:
 
     from ..engine import output_count
 
-    _object(req, ("scheme", "params", "points", "levels", "closed", "sides", "obj"),
-            ("scheme", "points", "levels"), "revolve")
-    s = _scheme(req)
-    P = _points(req)
-    levels = _levels(req)
-    closed = _flag(req, "closed", True)
+    s, P, levels, closed = _curve_request(req, ("sides", "obj"), "revolve")
     want_obj = _flag(req, "obj", False)
     sides = req.get("sides", 16)
     if isinstance(sides, bool) or not isinstance(sides, int) or not 5 <= sides <= MAX_SIDES:

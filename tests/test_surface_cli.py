@@ -124,3 +124,38 @@ def test_grid_integers_up_to_the_float64_limit_are_read(tmp_path):
     src.write_text(json.dumps([[[0, 0, 0], [1, 0, 2 ** 1024]], [[0, 1, 0], [1, 1, 5]]]))
     with pytest.raises(PointsError, match="coordinate too large for float64"):
         read_grid(str(src))
+
+
+def test_revolve_profile_to_mesh(cli, tmp_path):
+    """A DLG profile (interpolating): every 2^2-th profile point is a control point, and every ring is a
+    circle around the z axis (the defining properties, not values read back from the library)."""
+    prof = tmp_path / "vase.csv"
+    P = np.array([[1.0, 0.0], [2.2, 0.4], [2.6, 1.6], [1.4, 2.8], [1.0, 3.8]])
+    prof.write_text("".join(f"{x},{z}\n" for x, z in P))
+    out = tmp_path / "vase.obj"
+    r = cli("revolve", str(prof), "-o", str(out), "--scheme", "dlg", "--levels", "2", "--sides", "10")
+    assert r.returncode == 0, r.stderr
+    assert "max distance of a ring point from its exact circle" in r.stderr
+    mesh = trimesh.load(str(out), process=False)
+    rings, m = 10 * 4, 4 * (len(P) - 1) + 1
+    V = np.asarray(mesh.vertices).reshape(rings, m, 3)          # vertex i * m + j is grid[i, j]
+    rho, z = np.hypot(V[..., 0], V[..., 1]), V[..., 2]
+    assert np.ptp(rho, axis=0).max() < 1e-12 and np.ptp(z, axis=0).max() < 1e-12
+    assert np.abs(rho[0, ::4] - P[:, 0]).max() < 1e-12 and np.abs(z[0, ::4] - P[:, 1]).max() < 1e-12
+
+
+@pytest.mark.parametrize("content, args, msg", [
+    ("1,0\n-2,0.4\n2.6,1.6\n1,3\n", [], "profile point 1 has rho = -2 < 0; rho is the distance from the axis"),
+    ("1,0,0\n2,1,0\n2,2,0\n1,3,0\n", [], "profile points are (rho, z) pairs, these have 3 coordinate(s)"),
+    ("1,0\n2,1\n2,2\n1,3\n", ["--sides", "4"], "sides"),
+    ("1,0\n2,1\n2,2\n1,3\n", ["-o", "out.ply"], "unknown output format"),
+])
+def test_revolve_bad_input_one_line_no_file(cli, tmp_path, content, args, msg):
+    prof = tmp_path / "p.csv"
+    prof.write_text(content)
+    out = tmp_path / "out.obj"
+    argv = ["revolve", str(prof), "--scheme", "tan4", "--levels", "2"]
+    argv += args if "-o" in args else ["-o", str(out)] + args
+    r = cli(*argv)
+    assert r.returncode == 1 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not out.exists() and not (tmp_path / "out.ply").exists()

@@ -503,7 +503,7 @@ def test_revolve_a_slanted_segment_gives_a_cone_and_an_obj():
     ({"scheme": "tan", "points": [[1, 1], [2, 2], [3, 1]], "levels": 1, "sides": True}, ParameterError,
      "sides must be an integer"),
     ({"scheme": "tan", "points": [[1, 1], [-2, 2], [3, 1]], "levels": 1}, PointsError,
-     "profile point 1 has x = -2 < 0; x is the distance from the axis"),
+     "profile point 1 has rho = -2 < 0; rho is the distance from the axis"),
     ({"scheme": "tan", "points": [[1, 1, 0], [2, 2, 0], [3, 1, 0]], "levels": 1}, PointsError,
      "a profile needs 2-D points"),
     ({"scheme": "tan", "points": [[i, i] for i in range(100)], "levels": 6, "sides": 64}, ResourceLimitError,

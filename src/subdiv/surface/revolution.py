@@ -26,13 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, PointsError
 from ..numbers import positive_float as _positive
 from ..scheme import Scheme
 from .factors import circle_factors
 
 __all__ = ["Design", "polygon_alpha", "trig_scheme", "factors", "revolve", "torus", "conic_revolution", "cylinder",
-           "torus_distance", "cylinder_distance"]
+           "circle_error", "torus_distance", "cylinder_distance"]
 
 SCHEME = "siddiqi-younis"
 
@@ -186,6 +186,9 @@ def revolve(profile, sides: int, levels, scheme_v, closed_v: bool = False, norma
     if P.shape[0] != 1 or P.shape[2] != 2:
         raise ParameterError(f"profile must have shape (M, 2) of (rho, z) points, got {np.shape(profile)}")
     rho, z = P[0, :, 0], P[0, :, 1]
+    if (rho < 0).any():
+        i = int(np.flatnonzero(rho < 0)[0])
+        raise PointsError(f"profile point {i} has rho = {rho[i]:g} < 0; rho is the distance from the axis")
     n = _sides(sides, "sides")
     levels = _levels(levels)
     su = trig_scheme(n, normalize)
@@ -325,6 +328,29 @@ def cylinder(radius, height, sides: int = 16, rows: int = 5, levels=4) -> Design
     z = np.linspace(0.0, H, int(rows))
     profile = np.stack([np.full_like(z, a), z], axis=1)
     return revolve(profile, sides, levels, trig_scheme(_sides(sides, "sides")), closed_v=False)
+
+
+def circle_error(grid: np.ndarray, profile: np.ndarray) -> float:
+    """Largest distance of a revolved grid from the rings it should lie on.
+
+    Ring ``j`` is the circle of radius ``profile[j, 0]`` around the z axis at
+    height ``profile[j, 1]``; pass the profile refined on its own (for example
+    with ``scheme.refine``), so the check compares two computations.
+
+    Examples
+    --------
+    >>> import subdiv
+    >>> s = subdiv.scheme("dlg")
+    >>> P = [[2, 0], [1.5, 1], [1, 2], [1.2, 3]]
+    >>> G = revolve(P, 8, 3, s).refine()
+    >>> bool(circle_error(G, s.refine(P, 3, closed=False)) < 1e-14)
+    True
+    """
+    G, Q = np.asarray(grid, dtype=float), np.asarray(profile, dtype=float)
+    if G.ndim != 3 or G.shape[2] != 3 or Q.shape != (G.shape[1], 2):
+        raise PointsError(f"need a grid (n, m, 3) and a profile (m, 2), got {G.shape} and {Q.shape}")
+    return max(float(np.abs(np.hypot(G[..., 0], G[..., 1]) - Q[None, :, 0]).max()),
+               float(np.abs(G[..., 2] - Q[None, :, 1]).max()))
 
 
 def torus_distance(points, major: float, minor: float) -> np.ndarray:

@@ -275,8 +275,6 @@ def revolve(req) -> dict:
     >>> r["shape"], r["circle_error"] < 1e-9
     ([32, 9], True)
     """
-    import numpy as np
-
     from ..engine import output_count
 
     s, P, levels, closed = _curve_request(req, ("sides", "obj"), "revolve")
@@ -287,9 +285,6 @@ def revolve(req) -> dict:
     if P.shape[1] != 2:
         raise PointsError(f"a profile needs 2-D points (distance from the axis, height), got {P.shape[1]} "
                           "coordinates")
-    if (P[:, 0] < 0).any():
-        i = int(np.flatnonzero(P[:, 0] < 0)[0])
-        raise PointsError(f"profile point {i} has x = {P[i, 0]:g} < 0; x is the distance from the axis")
     rings = sides << levels
     count = output_count(len(P), s, levels, closed=closed)
     if rings * count > MAX_SURFACE_VERTICES:
@@ -299,9 +294,7 @@ def revolve(req) -> dict:
     from ..surface import revolution
 
     G = revolution.revolve(P, sides, levels, s, closed_v=closed).refine()
-    Q = s.refine(P, levels, closed=closed)
-    err = max(float(np.abs(np.hypot(G[..., 0], G[..., 1]) - Q[None, :, 0]).max()),
-              float(np.abs(G[..., 2] - Q[None, :, 1]).max()))
+    err = revolution.circle_error(G, s.refine(P, levels, closed=closed))
     resp = {"grid": G.tolist(), "shape": [int(G.shape[0]), int(G.shape[1])], "closed_u": True,
             "closed_v": closed, "sides": sides, "levels": levels, "circle_error": err,
             "scheme": s.name, "params": _param_text(s.params)}

@@ -1,0 +1,62 @@
+"""``subdiv revolve PROFILE -o OUT --scheme NAME --levels K``: an exact surface of revolution.
+
+PROFILE is one curve (``.csv`` or ``.json``, as for ``subdiv refine``) of
+points ``(rho, z)``: distance from the axis (>= 0) and height. The control
+grid is designed (``subdiv.surface.revolution.revolve``) so that after K
+levels the rings are exact circles around the profile refined K times by the
+chosen scheme; Siddiqi-Younis with alpha = pi/N runs around the axis. The
+largest distance of a grid point from its circle, measured against the
+profile refined on its own, is reported on stderr. OUT is a mesh (.obj, .stl,
+.glb) or the refined grid (.json, .npy).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..options import add_scheme_options, scheme_from_args
+
+
+def register(sub):
+    p = sub.add_parser("revolve", help="an exact surface of revolution from a profile curve",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("input", help="profile: one curve of (rho, z) points (.csv, .json)")
+    p.add_argument("-o", "--output", required=True, help="output: .obj, .stl, .glb (mesh) or .json, .npy (grid)")
+    add_scheme_options(p)
+    p.add_argument("--levels", "-n", type=int, required=True, help="subdivision steps (both directions)")
+    p.add_argument("--sides", type=int, default=16, help="control points around the axis (>= 5; default 16)")
+    p.add_argument("--closed", action="store_true",
+                   help="the profile is a closed curve (a torus-like surface); a JSON file may say so itself")
+    p.add_argument("--raw", action="store_true", help="raw (not normalised) trigonometric weights around the axis")
+    p.add_argument("--triangles", action="store_true", help="write triangles instead of quads (OBJ)")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    from ...errors import PointsError
+    from ...io import read_document
+    from ...surface.files import write_output
+    from ...surface.revolution import circle_error, revolve
+    from .surface import _output_kind
+
+    ext = _output_kind(args.output)  # before any work: a typo should not cost a refinement
+    s = scheme_from_args(args)
+    doc = read_document(args.input)
+    if len(doc.curves) != 1:
+        raise PointsError(f"{args.input}: a profile is one curve, this file has {len(doc.curves)}")
+    P = doc.curves[0]
+    if P.ndim != 2 or P.shape[1] != 2:
+        raise PointsError(f"{args.input}: profile points are (rho, z) pairs, these have "
+                          f"{P.shape[1] if P.ndim == 2 else 1} coordinate(s)")
+    closed = args.closed if doc.closed[0] is None else bool(doc.closed[0]) or args.closed
+    design = revolve(P, args.sides, args.levels, s, closed_v=closed, normalize=not args.raw)
+    grid = design.refine()
+    err = circle_error(grid, s.refine(P, args.levels, closed=closed))
+    comment = (f"surface of revolution: {s.name} along the profile, siddiqi-younis around ({args.sides} sides), "
+               f"{args.levels} level(s); max distance of a ring point from its circle {err:.3g}")
+    write_output(args.output, ext, grid, True, closed, args.triangles, comment)
+    scale = max(float(abs(P).max()), 1e-300)
+    print(f"subdiv revolve: {grid.shape[0]}x{grid.shape[1]} points, max distance of a ring point from its "
+          f"exact circle {err:.3g} ({err / scale:.2g} of the profile's size)", file=sys.stderr)
+    return 0

@@ -243,8 +243,7 @@ def refine(points, scheme, levels: int = 1, closed: bool = True, boundary=None, 
         dst[...] = P
     elif fast.backend() != "compiled":
         fast.warn_fallback()
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
-            dst[...] = reference.refine(P, setting.steps, mode)
+        dst[...] = reference.refine(P, setting.steps, mode)
     else:
         # non-temporal stores only into a caller's (warm) buffer, see _kernel.c
         setting.plan(mode).run_one(P, dst, out is not None)
@@ -299,10 +298,15 @@ def _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts) -> Non
         return
     recipe = plan.recipe(starts, ns, out_starts, counts)
     plan.execute(recipe, X, out)
-    for k in recipe[3]:  # many levels on a very short curve: its dense block would be too big
+    # many levels on a very short curve: its dense block would be too big
+    _refine_reference(setting, mode, X, starts, ns, out, out_starts, counts, recipe[3])
+
+
+def _refine_reference(setting, mode, X, starts, ns, out, out_starts, counts, which) -> None:
+    """Curves ``which`` of a packed batch, one by one with the numpy reference engine."""
+    for k in which:
         s, o = int(starts[k]), int(out_starts[k])
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by the caller
-            out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
+        out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
 
 
 class _Group:
@@ -355,9 +359,10 @@ def _groups(curves) -> list:
         if bad.any():
             raise PointsError(f"curve {int(np.flatnonzero(bad)[0])}: {what}")
     kinds = dims if flats is None else dims * 2 + np.array(flats, dtype=np.int64)
+    distinct = np.unique(kinds)
     groups = []
-    for kind in np.unique(kinds):
-        idx = np.flatnonzero(kinds == kind) if len(np.unique(kinds)) > 1 else np.arange(len(curves))
+    for kind in distinct:
+        idx = np.flatnonzero(kinds == kind) if len(distinct) > 1 else np.arange(len(curves))
         part = [curves[i] for i in idx] if len(idx) < len(curves) else curves
         X = np.concatenate(part).astype(np.float64, copy=False)
         flat = flats is not None and bool(flats[idx[0]])
@@ -455,10 +460,7 @@ def _refine_group(setting, mode, group, counts) -> list:
         out[...] = X
     elif fast.backend() != "compiled":
         fast.warn_fallback()
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
-            for k in range(len(ns)):
-                s, o = int(starts[k]), int(out_starts[k])
-                out[o:o + int(counts[k])] = reference.refine(X[s:s + int(ns[k])], setting.steps, mode)
+        _refine_reference(setting, mode, X, starts, ns, out, out_starts, counts, range(len(ns)))
     else:
         _refine_packed(setting, mode, X, starts, ns, out, out_starts, counts)
     if setting.levels:

@@ -205,8 +205,7 @@ class OpenPlan:
         i_a = math.ceil(Fraction(M * 2 ** L) + Fraction(c2, 2))
         self.q_lo = -(-i_a // P)
         self.f_left = self.q_lo * P - self.shift + self.app
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported once, by refine()
-            probe = reference.refine(np.eye(W), steps, mode)
+        probe = reference.refine(np.eye(W), steps, mode)
         self.k_right = len(probe) - self._f_right(W)
         if self.f_left < 0 or self.k_right < 0 or self.f_left + self.k_right > len(probe):
             raise AssertionError("end blocks overlap on the probe window")
@@ -293,8 +292,7 @@ class OpenPlan:
     def matrix(self, n: int):
         """Whole-curve linear map of a short curve (``n < n_split``) as ``_chunks`` blocks, or None if too big."""
         if n not in self._matrices:
-            with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported once, by refine()
-                M = reference.refine(np.eye(n), self.steps, self.mode)
+            M = reference.refine(np.eye(n), self.steps, self.mode)
             self._matrices[n] = _chunks(M) if M.size <= _MATRIX_MAX else None
         return self._matrices[n]
 
@@ -386,8 +384,7 @@ class OpenPlan:
             one = self._one[key] = (rec, _bind(rec[1], d) if d <= _VECTOR_DIMS else None)
         rec, bound = one
         if len(rec[3]):
-            with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by the caller
-                out[...] = reference.refine(X, self.steps, self.mode)
+            out[...] = reference.refine(X, self.steps, self.mode)
             return
         if bound is not None and not rec[0]:  # the common case: one kernel call, nothing to prepare
             _kernel.program((X,), key[1], bound[0], bound[1], rec[2], out, stream)

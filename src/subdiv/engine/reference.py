@@ -156,7 +156,9 @@ def refine(P: np.ndarray, steps, mode: str) -> np.ndarray:
     """Apply ``steps`` (a list of :class:`Step`) to validated points ``P``.
 
     ``mode`` is ``"closed"``, ``"trim"`` or ``"reflect"``; the points are
-    not checked (the public entry points validate them once).
+    not checked (the public entry points validate them once).  Overflow to
+    inf/NaN is not warned about here: every caller in the engine checks the
+    output once (``subdiv.engine._check_finite``) and raises a clear error.
 
     Examples
     --------
@@ -165,9 +167,10 @@ def refine(P: np.ndarray, steps, mode: str) -> np.ndarray:
     >>> refine(np.array([[0.0], [4.0]]), [chaikin, chaikin], "trim").ravel()
     array([1.5, 2.5])
     """
-    if mode == "reflect":
-        return refine_reflect(P, steps)
-    fn = STEPS[mode]
-    for st in steps:
-        P = fn(P, st)
-    return P
+    with np.errstate(over="ignore", invalid="ignore"):
+        if mode == "reflect":
+            return refine_reflect(P, steps)
+        fn = STEPS[mode]
+        for st in steps:
+            P = fn(P, st)
+        return P

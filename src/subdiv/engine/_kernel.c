@@ -151,16 +151,20 @@ static void expand3(const double *X, Py_ssize_t rows, double *pat)
 }
 #endif
 
+/* Whether an acquired buffer holds float64 (integer = 0) or int64 (integer = 1) items. */
+static int holds_8byte(const Py_buffer *view, int integer)
+{
+    const char *f = view->format ? view->format : "B";
+    if (*f == '<' || *f == '=' || *f == '@') f++;
+    return view->itemsize == 8 && (integer ? (strcmp(f, "q") == 0 || strcmp(f, "l") == 0) : strcmp(f, "d") == 0);
+}
+
 /* A C-contiguous buffer of 8-byte items: float64 if `integer` is 0, else int64. */
 static int get_buffer(PyObject *obj, Py_buffer *view, int writable, int integer, const char *what)
 {
     int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
     if (PyObject_GetBuffer(obj, view, flags) < 0) return -1;
-    const char *f = view->format ? view->format : "B";
-    if (*f == '<' || *f == '=' || *f == '@') f++;
-    int ok = view->itemsize == 8 && (integer ? (strcmp(f, "q") == 0 || strcmp(f, "l") == 0)
-                                             : strcmp(f, "d") == 0);
-    if (!ok) {
+    if (!holds_8byte(view, integer)) {
         PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous %s buffer", what,
                      integer ? "int64" : "float64");
         PyBuffer_Release(view);
@@ -574,9 +578,7 @@ static PyObject *pack(PyObject *self, PyObject *args)
                 goto done;
             }
             nviews++;
-            const char *f = v->format ? v->format : "B";
-            if (*f == '<' || *f == '=' || *f == '@') f++;
-            if (v->itemsize != 8 || strcmp(f, "d") != 0 || v->ndim != 2 || v->shape[1] != d) {
+            if (!holds_8byte(v, 0) || v->ndim != 2 || v->shape[1] != d) {
                 result = Py_None;
                 goto done;
             }

@@ -245,9 +245,15 @@ static int run_segments(const Operand *tab, Py_ssize_t ntab, const Operand *src,
     return 0;
 }
 
+/* A table row of S interleaved values can serve P phases of d coordinates. */
+static int table_shape_ok(Py_ssize_t S, Py_ssize_t P, Py_ssize_t d)
+{
+    return P >= 1 && S >= 1 && S % (RB * d) == 0 && S / d >= P;
+}
+
 static int table_operand(Py_buffer *v, Py_ssize_t d, Py_ssize_t P, Operand *op)
 {
-    if (P < 1 || v->ndim != 2 || v->shape[1] % (RB * d) != 0 || v->shape[1] / d < P) {
+    if (v->ndim != 2 || !table_shape_ok(v->shape[1], P, d)) {
         PyErr_SetString(PyExc_ValueError, "polyphase: W must have shape (T, Ppad*d), Ppad % 16 == 0, Ppad >= P >= 1");
         return -1;
     }
@@ -398,8 +404,7 @@ static PyObject *program(PyObject *self, PyObject *args)
     Py_ssize_t banklen = bank->len / 8;
     for (Py_ssize_t i = 0; i < ntab; i++) {
         int64_t off = desc[4 * i], T = desc[4 * i + 1], S = desc[4 * i + 2], P = desc[4 * i + 3];
-        if (off < 0 || T < 1 || S < 1 || S % (RB * d) != 0 || P < 1 || S / d < P || T > banklen / S ||
-            off > banklen - T * S) {
+        if (off < 0 || T < 1 || !table_shape_ok(S, P, d) || T > banklen / S || off > banklen - T * S) {
             PyErr_Format(PyExc_ValueError, "program: table %zd: need offset >= 0, T >= 1, S a multiple of "
                          "16*d with S/d >= P >= 1, inside the bank", i);
             goto done;

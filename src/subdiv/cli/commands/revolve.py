@@ -16,20 +16,20 @@ import argparse
 import sys
 
 from ..options import add_scheme_options, scheme_from_args
+from .surface import add_output_options
 
 
 def register(sub):
     p = sub.add_parser("revolve", help="an exact surface of revolution from a profile curve",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("input", help="profile: one curve of (rho, z) points (.csv, .json)")
-    p.add_argument("-o", "--output", required=True, help="output: .obj, .stl, .glb (mesh) or .json, .npy (grid)")
     add_scheme_options(p)
     p.add_argument("--levels", "-n", type=int, required=True, help="subdivision steps (both directions)")
     p.add_argument("--sides", type=int, default=16, help="control points around the axis (>= 5; default 16)")
     p.add_argument("--closed", action="store_true",
                    help="the profile is a closed curve (a torus-like surface); a JSON file may say so itself")
     p.add_argument("--raw", action="store_true", help="raw (not normalised) trigonometric weights around the axis")
-    p.add_argument("--triangles", action="store_true", help="write triangles instead of quads (OBJ)")
+    add_output_options(p)
     p.set_defaults(func=run)
 
 

@@ -18,7 +18,7 @@ def register(sub):
     p = sub.add_parser("surface", help="refine a control grid (tensor-product surface)",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("input", help="control grid: .json (nested list) or .npy")
-    p.add_argument("-o", "--output", required=True, help="output: .obj, .stl, .glb (mesh) or .json, .npy (grid)")
+    add_output_options(p)
     add_scheme_options(p)
     p.add_argument("--scheme-v", dest="name_v", default=None,
                    help="scheme along v (rows) if different from --scheme")
@@ -29,7 +29,6 @@ def register(sub):
     p.add_argument("--closed-v", action="store_true", help="connect the last column to the first")
     p.add_argument("--boundary-u", default=None, help="open u ends: reflect (default) or trim")
     p.add_argument("--boundary-v", default=None, help="open v ends: reflect (default) or trim")
-    p.add_argument("--triangles", action="store_true", help="write triangles instead of quads (OBJ)")
     p.add_argument("--smoothness", action="store_true",
                    help="also print the proven smoothness of the tensor-product scheme (stderr)")
     p.set_defaults(func=run)
@@ -44,6 +43,12 @@ def _scheme_v(args, su):
     name = args.name_v if args.name_v is not None else su.name
     params = parse_params(args.param_v or [])
     return scheme(name, **params)
+
+
+def add_output_options(p) -> None:
+    """``-o`` and ``--triangles``, shared by the commands that write a surface (surface, torus, revolve)."""
+    p.add_argument("-o", "--output", required=True, help="output: .obj, .stl, .glb (mesh) or .json, .npy (grid)")
+    p.add_argument("--triangles", action="store_true", help="write triangles instead of quads (OBJ)")
 
 
 def _output_kind(path: str) -> str:

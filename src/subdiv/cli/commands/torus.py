@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .surface import add_output_options
+
 
 def register(sub):
     p = sub.add_parser("torus", help="an exact torus from the trigonometric scheme",
@@ -22,9 +24,8 @@ def register(sub):
                    help="control points around the axis and around the tube (each >= 5; default 24 16)")
     p.add_argument("--levels", "-n", type=int, default=4, help="subdivision steps (default 4)")
     p.add_argument("--raw", action="store_true", help="raw (not normalised) trigonometric weights")
-    p.add_argument("--triangles", action="store_true", help="write triangles instead of quads (OBJ)")
     p.add_argument("--control", default=None, metavar="PATH", help="also write the control grid (.json/.npy)")
-    p.add_argument("-o", "--output", required=True, help="output: .obj, .stl, .glb (mesh) or .json, .npy")
+    add_output_options(p)
     p.set_defaults(func=run)
 
 

@@ -239,25 +239,22 @@ def small_cap():
 @FUZZ
 @given(st.data())
 def test_cli_never_crashes(data):
-    cwd = os.getcwd()
-    with tempfile.TemporaryDirectory() as tmp:
-        os.chdir(tmp)  # any file a command writes by default lands here
-        try:
-            argv = data.draw(command_lines(tmp))
-            code, stderr = run_in_process(argv)
-        finally:
-            os.chdir(cwd)
-    check(code, stderr, argv)
+    draw_run_and_check(data, command_lines)
 
 
 @FUZZ
 @given(st.data())
 def test_cli_near_valid_command_lines(data):
+    draw_run_and_check(data, near_valid)
+
+
+def draw_run_and_check(data, strategy):
+    """Draw a command line from ``strategy(tmp)`` and run it inside a fresh temporary directory."""
     cwd = os.getcwd()
     with tempfile.TemporaryDirectory() as tmp:
-        os.chdir(tmp)
+        os.chdir(tmp)  # any file a command writes by default lands here
         try:
-            argv = data.draw(near_valid(tmp))
+            argv = data.draw(strategy(tmp))
             code, stderr = run_in_process(argv)
         finally:
             os.chdir(cwd)

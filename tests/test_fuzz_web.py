@@ -61,18 +61,25 @@ def strict_json(obj):
     return json.dumps(obj, allow_nan=False)
 
 
+def works_or_says_why(endpoint, req):
+    """The response (checked to be strict JSON), or None after checking the refusal is one clear line."""
+    try:
+        resp = endpoint(req)
+    except SubdivError as exc:
+        assert str(exc).strip() and "\n" not in str(exc)
+        return None
+    strict_json(resp)
+    return resp
+
+
 @FUZZ
 @given(requests())
 def test_refine_api_works_or_says_why(req):
     # corpus api_curvature_overflow: curvature of coordinates near 1e300 is NaN (open)
     assume(not (req.get("curvature") is True and huge(req)))
-    try:
-        resp = api.refine(req)
-    except SubdivError as exc:
-        assert str(exc).strip() and "\n" not in str(exc)
-        return
-    strict_json(resp)
-    assert resp["count"] == len(resp["points"])
+    resp = works_or_says_why(api.refine, req)
+    if resp is not None:
+        assert resp["count"] == len(resp["points"])
 
 
 @FUZZ
@@ -84,13 +91,9 @@ def test_revolve_api_works_or_says_why(req, sides):
         req["levels"] = min(req["levels"], 5)   # keep each example fast
     if sides is not None:
         req["sides"] = sides
-    try:
-        resp = api.revolve(req)
-    except SubdivError as exc:
-        assert str(exc).strip() and "\n" not in str(exc)
-        return
-    strict_json(resp)
-    assert len(resp["grid"]) == resp["shape"][0] and resp["shape"][0] * resp["shape"][1] <= api.MAX_SURFACE_VERTICES
+    resp = works_or_says_why(api.revolve, req)
+    if resp is not None:
+        assert len(resp["grid"]) == resp["shape"][0] and resp["shape"][0] * resp["shape"][1] <= api.MAX_SURFACE_VERTICES
 
 
 @settings(FUZZ, max_examples=300 if LONG else 25)
@@ -98,12 +101,7 @@ def test_revolve_api_works_or_says_why(req, sides):
        st.dictionaries(st.sampled_from(["w", "u", "v", "degree", "alpha", "normalize"]),
                        st.sampled_from(["1/16", "0", "1", "-1/3", "3", "pi/7", "true", "x"]), max_size=2))
 def test_analyze_api_works_or_says_why(name, params):
-    try:
-        resp = api.analyze({"scheme": name, "params": params})
-    except SubdivError as exc:
-        assert str(exc).strip() and "\n" not in str(exc)
-        return
-    strict_json(resp)
+    works_or_says_why(api.analyze, {"scheme": name, "params": params})
 
 
 # -- over HTTP -------------------------------------------------------------------------

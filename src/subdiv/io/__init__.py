@@ -9,7 +9,7 @@ from .atomic import write_text_atomic
 from .formats import Document, read_document, write_document, format_for, register_format, FORMATS
 
 __all__ = ["Document", "read_document", "write_document", "format_for", "register_format",
-           "FORMATS", "write_text_atomic", "read_points"]
+           "FORMATS", "write_text_atomic", "read_points", "read_curve"]
 
 
 def read_points(path, fmt=None):
@@ -26,9 +26,24 @@ def read_points(path, fmt=None):
     >>> read_points(path).shape
     (4, 2)
     """
+    return read_curve(path, fmt)[0]
+
+
+def read_curve(path, fmt=None) -> tuple:
+    """``(points, closed)`` of a single-curve file; ``closed`` is None unless the file says.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "tri.json")
+    >>> write_text_atomic(path, '{"points": [[0, 0], [1, 0], [1, 1]], "closed": false}')
+    >>> P, closed = read_curve(path)
+    >>> P.shape, closed
+    ((3, 2), False)
+    """
     doc = read_document(path, fmt)
     if len(doc.curves) != 1:
         from ..errors import FormatError
 
         raise FormatError(f"{path}: expected one curve, found {len(doc.curves)}")
-    return doc.curves[0]
+    return doc.curves[0], doc.closed[0]

@@ -35,21 +35,17 @@ def register(sub):
 
 def run(args):
     from ...errors import PointsError
-    from ...io import read_document
+    from ...io import read_curve
     from ...surface.files import write_output
     from ...surface.revolution import circle_error, revolve
     from .surface import _output_kind
 
     ext = _output_kind(args.output)  # before any work: a typo should not cost a refinement
     s = scheme_from_args(args)
-    doc = read_document(args.input)
-    if len(doc.curves) != 1:
-        raise PointsError(f"{args.input}: a profile is one curve, this file has {len(doc.curves)}")
-    P = doc.curves[0]
-    if P.ndim != 2 or P.shape[1] != 2:
-        raise PointsError(f"{args.input}: profile points are (rho, z) pairs, these have "
-                          f"{P.shape[1] if P.ndim == 2 else 1} coordinate(s)")
-    closed = args.closed if doc.closed[0] is None else bool(doc.closed[0]) or args.closed
+    P, file_closed = read_curve(args.input)
+    if P.shape[1] != 2:
+        raise PointsError(f"{args.input}: profile points are (rho, z) pairs, these have {P.shape[1]} coordinate(s)")
+    closed = bool(file_closed) or args.closed
     design = revolve(P, args.sides, args.levels, s, closed_v=closed, normalize=not args.raw)
     grid = design.refine()
     err = circle_error(grid, s.refine(P, args.levels, closed=closed))

@@ -89,13 +89,15 @@ def _witness(mask, exact: bool):
         ev = np.delete(ev, np.argmin(np.abs(ev - 1)))  # the eigenvalue 1 of the constants
         if ev.size and ev.max() > 1 + MARGIN:
             return f"the local subdivision matrix has an eigenvalue of modulus {ev.max():.6g} > 1"
-    b = _divide_one_plus_z(coeffs, exact)
-    if b is None or len(b) < 2:
+    scale = max(1.0, max(abs(float(x)) for x in coeffs))
+    b = _difference_mask(coeffs, s, 0 if exact else 1e-9 * scale)
+    if b is None or len(b.coeffs) < 2:
         return None
     # For the exact test at radius 1, b from the coefficients' exact values (floats are
     # binary rationals); a float mask whose rounding breaks the factor (1 + z) gets none.
-    b_exact = b if exact else _divide_one_plus_z([Fraction(c) for c in coeffs], True)
-    return _non_contracting_product(_local_matrices(b, s), b_exact and _local_matrices(b_exact, s))
+    b_exact = b if exact else _difference_mask([Fraction(c) for c in coeffs], s, 0)
+    return _non_contracting_product(_local_matrices(list(b.coeffs), b.start),
+                                    b_exact and _local_matrices(list(b_exact.coeffs), b_exact.start))
 
 
 def _local_matrices(c: list, s: int) -> tuple:
@@ -106,16 +108,14 @@ def _local_matrices(c: list, s: int) -> tuple:
     return tuple([[at(2 * n - j + eps) for j in idx] for n in idx] for eps in (0, 1))
 
 
-def _divide_one_plus_z(c: list, exact: bool):
-    """Coefficients of ``c(z) / (1 + z)`` (same start index), None if it does not divide."""
-    q, prev = [], 0
-    for x in c[:-1]:
-        prev = x - prev
-        q.append(prev)
-    rem = c[-1] - prev
-    if exact and rem != 0 or not exact and abs(float(rem)) > 1e-9 * max(1.0, max(abs(float(x)) for x in c)):
+def _difference_mask(c: list, s: int, tol: float):
+    """``c(z) / (1 + z)`` as a :class:`~subdiv.analysis.laurent.Laurent`, None if it does not divide."""
+    from .laurent import Laurent, NotDivisible
+
+    try:
+        return Laurent(c, s).divide_one_plus_z(tol)
+    except NotDivisible:
         return None
-    return q
 
 
 def _non_contracting_product(local: tuple, local_exact):

@@ -329,7 +329,8 @@ def test_schemes_lists_the_registry_with_controls(live):
     assert [c["name"] for c in by_name["custom"]["controls"]] == ["mask"]
     assert by_name["custom"]["controls"][0]["control"] == "text"
     assert by_name["bspline"]["controls"][0]["step"] == 1
-    assert out["limits"] == {"points": 2000, "dim": 3, "levels": 12, "output_points": 200000}
+    assert out["limits"] == {"points": 2000, "dim": 3, "levels": 12, "output_points": 200000,
+                             "surface_vertices": 60000}
 
 
 def test_unlisted_number_parameter_gets_a_slider_around_its_default():

@@ -423,7 +423,7 @@ def schemes() -> dict:
 
     return {"schemes": describe_schemes(),
             "limits": {"points": MAX_POINTS, "dim": MAX_DIM, "levels": MAX_LEVELS,
-                       "output_points": MAX_OUTPUT_POINTS}}
+                       "output_points": MAX_OUTPUT_POINTS, "surface_vertices": MAX_SURFACE_VERTICES}}
 
 
 def to_jsonable(obj):

@@ -13,6 +13,7 @@ const state = {
   surface: false, sides: 16,
 };
 let registry = [];                  // /api/schemes entries
+let limits = {};                    // the server's caps (/api/schemes "limits")
 let curves = {};                    // scheme name -> {points, curvature, error}
 let selected = -1, dragging = -1, redraws = 0, refineSeq = 0, analyzeSeq = 0;
 let refineBusy = false, refinePending = false, analyzeTimer = 0;
@@ -481,15 +482,15 @@ function readHash() {
 }
 
 // ---------------------------------------------------------------- surface of revolution
-const SURFACE_MAX_VERTICES = 60000, SURFACE_MAX_LEVELS = 4, DRAWN_LINES = 48;
+const SURFACE_MAX_LEVELS = 4, DRAWN_LINES = 48;
 const surfaceCanvas = $("surface"), sctx = surfaceCanvas.getContext("2d");
 let surface = null, surfaceSeq = 0, surfaceBusy = false, surfacePending = false, surfaceDraws = 0;
 const view = {yaw: 0.6, pitch: 0.45};
 
 function surfaceLevels() {
-  // The curve's levels, but no more than the vertex cap allows (each level doubles both directions).
+  // The curve's levels, but no more than the server's vertex cap allows (each level doubles both directions).
   let L = Math.min(state.levels, SURFACE_MAX_LEVELS);
-  while (L > 0 && (state.sides << L) * (state.points.length << L) > SURFACE_MAX_VERTICES) L--;
+  while (L > 0 && (state.sides << L) * (state.points.length << L) > limits.surface_vertices) L--;
   return L;
 }
 
@@ -740,7 +741,7 @@ function wire() {
 
 async function init() {
   try {
-    registry = (await api("/api/schemes")).schemes;
+    ({schemes: registry, limits} = await api("/api/schemes"));
   } catch (e) {
     setStatus("cannot load the scheme registry: " + e.message, true);
     return;

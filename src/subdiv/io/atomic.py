@@ -28,6 +28,13 @@ def _cannot_write(path: str, exc: OSError) -> FormatError:
     return FormatError(f"cannot write {path!r}: {exc.strerror or exc}")
 
 
+def _abandon(tmp: str, path: str, exc: BaseException) -> None:
+    """Remove ``tmp`` after a failure; an OSError becomes the one-line FormatError (others propagate)."""
+    discard(tmp)
+    if isinstance(exc, OSError):
+        raise _cannot_write(path, exc) from None
+
+
 def write_text_atomic(path: str, text: str | bytes) -> None:
     """Write ``text`` to ``path`` (``"-"`` is stdout) all at once.
 
@@ -54,9 +61,7 @@ def write_text_atomic(path: str, text: str | bytes) -> None:
         with os.fdopen(fd, "wb") as fh:
             fh.write(text.encode("utf-8") if isinstance(text, str) else text)
     except BaseException as exc:
-        discard(tmp)
-        if isinstance(exc, OSError):  # disk full ...
-            raise _cannot_write(path, exc) from None
+        _abandon(tmp, path, exc)  # disk full ...
         raise
     publish(tmp, path)
 
@@ -106,9 +111,7 @@ def publish(tmp: str, path: str) -> None:
         os.chmod(tmp, 0o666 & ~current_umask())
         os.replace(tmp, path)
     except BaseException as exc:
-        discard(tmp)
-        if isinstance(exc, OSError):  # the target is a directory, read-only ...
-            raise _cannot_write(path, exc) from None
+        _abandon(tmp, path, exc)  # the target is a directory, read-only ...
         raise
 
 

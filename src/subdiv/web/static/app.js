@@ -16,7 +16,7 @@ let registry = [];                  // /api/schemes entries
 let limits = {};                    // the server's caps (/api/schemes "limits")
 let curves = {};                    // scheme name -> {points, curvature, error}
 let selected = -1, dragging = -1, redraws = 0, refineSeq = 0, analyzeSeq = 0;
-let refineBusy = false, refinePending = false, analyzeTimer = 0;
+let analyzeTimer = 0;
 
 const $ = id => document.getElementById(id);
 const canvas = $("canvas"), ctx = canvas.getContext("2d");
@@ -43,14 +43,23 @@ function paramsFor(name) {
 }
 
 // ---------------------------------------------------------------- refinement
-function requestRefine() {
-  if (refineBusy) { refinePending = true; return; }   // drags coalesce into the latest state
-  refineBusy = true;
-  refineAll().finally(() => {
-    refineBusy = false;
-    if (refinePending) { refinePending = false; requestRefine(); }
-  });
+function coalescer(run) {
+  // One request in flight at a time; requests made meanwhile coalesce into one more run
+  // with the latest state (a drag sends dozens).
+  const c = {busy: false, pending: false};
+  c.request = () => {
+    if (c.busy) { c.pending = true; return; }
+    c.busy = true;
+    run().finally(() => {
+      c.busy = false;
+      if (c.pending) { c.pending = false; c.request(); }
+    });
+  };
+  return c;
 }
+
+const refiner = coalescer(refineAll);
+function requestRefine() { refiner.request(); }
 
 async function refineAll() {
   const seq = ++refineSeq;
@@ -67,7 +76,7 @@ async function refineAll() {
   if (seq !== refineSeq) return;
   curves = Object.fromEntries(results);
   const main = curves[state.scheme];
-  if (!main) { refinePending = true; draw(); return; }   // the scheme changed while this was in flight
+  if (!main) { refiner.pending = true; draw(); return; }   // the scheme changed while this was in flight
   setStatus(main.error ? main.error : `${main.points.length} refined points`, !!main.error && state.points.length > 0);
   draw();
 }
@@ -484,7 +493,7 @@ function readHash() {
 // ---------------------------------------------------------------- surface of revolution
 const SURFACE_MAX_LEVELS = 4, DRAWN_LINES = 48;
 const surfaceCanvas = $("surface"), sctx = surfaceCanvas.getContext("2d");
-let surface = null, surfaceSeq = 0, surfaceBusy = false, surfacePending = false, surfaceDraws = 0;
+let surface = null, surfaceSeq = 0, surfaceDraws = 0;
 const view = {yaw: 0.6, pitch: 0.45};
 
 function surfaceLevels() {
@@ -494,14 +503,9 @@ function surfaceLevels() {
   return L;
 }
 
+const surfacer = coalescer(refineSurface);
 function requestSurface() {
-  if (!state.surface || !$("surface-panel").open) return;
-  if (surfaceBusy) { surfacePending = true; return; }
-  surfaceBusy = true;
-  refineSurface().finally(() => {
-    surfaceBusy = false;
-    if (surfacePending) { surfacePending = false; requestSurface(); }
-  });
+  if (state.surface && $("surface-panel").open) surfacer.request();
 }
 
 async function revolveRequest(extra = {}) {
